@@ -534,6 +534,34 @@ def _soft_clamp(x: ca.MX, axis: _ClampAxis) -> ca.MX:
     return xc - axis.band_hi * (u_hi**3 - 0.5 * u_hi**4) + axis.band_lo * (u_lo**3 - 0.5 * u_lo**4)
 
 
+def _derivative_coefficients(knots, degrees, coeffs, orders):
+    """Knots, degrees and coefficients of the partial derivative of given orders of a tensor
+    B-spline (per axis: de Boor 2001, ch. X, eq. (10); coefficients stay the last axis)."""
+    knots, degrees, c = [np.asarray(t, float) for t in knots], list(degrees), np.asarray(coeffs, float)
+    for axis, order in enumerate(orders):
+        for _ in range(order):
+            t, k = knots[axis], degrees[axis]
+            if k == 0:
+                return knots, degrees, np.zeros_like(c)
+            n = c.shape[axis]
+            den = t[k + 1:k + n] - t[1:n]
+            fac = np.where(den > 0, k / np.where(den > 0, den, 1.0), 0.0)
+            shape = [1] * c.ndim
+            shape[axis] = n - 1
+            c = np.diff(c, axis=axis) * fac.reshape(shape)
+            knots[axis] = t[1:-1]
+            degrees[axis] = k - 1
+    return knots, degrees, c
+
+
+def _spline_call(term, orders, x):
+    """casadi.bspline of the partial derivative ``orders`` of ``term`` at x (3 outputs)."""
+    knots, degrees, c = _derivative_coefficients(term.knots, term.degrees, term.coeffs, orders)
+    flat = np.moveaxis(c, -1, 0).ravel(order="F")  # casadi: output index fastest
+    coeffs = ca.DM(ca.Sparsity.dense(flat.size, 1), flat.tolist())  # 2x faster than DM(ndarray)
+    return ca.bspline(x, coeffs, [list(t) for t in knots], list(degrees), 3, {})
+
+
 def _reduce_alpha(alpha: ca.MX, start: float, guard: float) -> ca.MX:
     """alpha reduced to [start, start + 2 pi); d/dalpha = 1 (floor has derivative 0).
 
@@ -587,23 +615,69 @@ class AeroModel:
     # ---- construction ---------------------------------------------------------------
 
     def _build_graph(self) -> tuple[list[ca.MX], tuple[ca.MX, ca.MX, ca.MX]]:
-        d = self._data
         mach = ca.MX.sym("mach")
         alpha = ca.MX.sym("alpha")
         delta = ca.MX.sym("delta", self.n_delta)
-        mach_eff = _soft_clamp(mach, d.mach)
-        alpha_eff = _reduce_alpha(alpha, d.alpha_start, d.alpha_guard)
-        total = ca.MX.zeros(3, 1)
-        for term in d.terms:
-            if term.delta_index is None:
-                x = ca.vertcat(mach_eff, alpha_eff)
-            else:
-                assert d.delta is not None
-                x = ca.vertcat(mach_eff, alpha_eff, _soft_clamp(delta[term.delta_index], d.delta))
-            flat = np.moveaxis(term.coeffs, -1, 0).ravel(order="F")  # casadi: output index fastest
-            coeffs = ca.DM(ca.Sparsity.dense(flat.size, 1), flat.tolist())  # 2x faster than DM(ndarray)
-            total = total + ca.bspline(x, coeffs, [list(t) for t in term.knots], list(term.degrees), 3, {})
+        total = self.spline_lookup.function(self._effective_inputs(mach, alpha, delta))
         return [mach, alpha, delta], (total[0], total[1], total[2])
+
+    def _effective_inputs(self, mach, alpha, delta):
+        """(mach, alpha, delta) -> the splines' input vector [mach_eff, alpha_eff, delta_eff...]
+        (module docstring, "Domain"); plain CasADi arithmetic, evaluable on SX."""
+        d = self._data
+        parts = [_soft_clamp(mach, d.mach), _reduce_alpha(alpha, d.alpha_start, d.alpha_guard)]
+        for k in range(self.n_delta):
+            parts.append(_soft_clamp(delta[k], d.delta) if d.delta is not None else 0 * delta[k])
+        return ca.vertcat(*parts)
+
+    def evaluate(self, mach, alpha, delta):
+        """(CL, CD, Cm) on SX, MX or numbers.  On SX (inside ``envelope.collocation.lookups.trace``)
+        the input rules stay SX arithmetic and only the tensor splines are a recorded look-up, with
+        their exact derivatives from ``spline_lookup`` (what the collocation derivatives use)."""
+        if isinstance(delta, (int, float)) or (hasattr(delta, "numel") and delta.numel() == 0):
+            delta = ca.DM.zeros(self.n_delta, 1)
+        y = self.spline_lookup(self._effective_inputs(mach, alpha, delta))
+        return y[0], y[1], y[2]
+
+    @property
+    def spline_lookup(self):
+        """The tensor splines as an ``envelope.collocation.lookups.Lookup`` of x_eff = [mach_eff,
+        alpha_eff, delta_eff (n_delta)] with explicit first and second derivatives: the derivative
+        of a degree-k B-spline along an axis is the degree k-1 B-spline on the inner knots with
+        coefficients k (c[i+1] - c[i]) / (t[i+k+1] - t[i+1]) (de Boor 2001, ch. X, eq. (10)).
+        Measured (180 points, ariane-lfbb): value + Jacobian + Hessian 2.3 ms with these splines
+        against 10 ms through CasADi's MX differentiation of the spline."""
+        if getattr(self, "_spline_lookup", None) is None:
+            from envelope.collocation.lookups import Lookup
+
+            n = 2 + self.n_delta
+            x = ca.MX.sym("x_eff", n)
+            y = ca.MX.zeros(3, 1)
+            J = ca.MX.zeros(3, n)
+            H = [ca.MX.zeros(n, n) for _ in range(3)]
+            for term in self._data.terms:
+                cols = [0, 1] + ([2 + term.delta_index] if term.delta_index is not None else [])
+                xt = ca.vertcat(*[x[c] for c in cols])
+                dim = len(cols)
+                y = y + _spline_call(term, (0,) * dim, xt)
+                for i in range(dim):
+                    e = [0] * dim
+                    e[i] = 1
+                    J[:, cols[i]] = J[:, cols[i]] + _spline_call(term, tuple(e), xt)
+                    for j in range(i, dim):
+                        e2 = list(e)
+                        e2[j] += 1
+                        hij = _spline_call(term, tuple(e2), xt)
+                        for o in range(3):
+                            H[o][cols[i], cols[j]] = H[o][cols[i], cols[j]] + hij[o]
+                            if i != j:
+                                H[o][cols[j], cols[i]] = H[o][cols[j], cols[i]] + hij[o]
+            Hs = ca.vertcat(*H)
+            self._spline_lookup = Lookup(
+                "aero_splines", ca.Function("aero_splines", [x], [y]),
+                jacobian=ca.Function("aero_splines_vj", [x], [y, J]),
+                hessian=ca.Function("aero_splines_vjh", [x], [y, J, Hs]))
+        return self._spline_lookup
 
     @property
     def jacobian_function(self) -> ca.Function:

@@ -154,6 +154,10 @@ class IsothermalExponential:
         self.function = ca.Function("atmosphere_exponential", [h], list(self.expressions(h)),
                                     ["h"], ["rho", "p", "T", "a"])
 
+    def evaluate(self, h):
+        """(rho, p, T, a) on SX, MX or numbers (plain arithmetic)."""
+        return self.expressions(h)
+
     def expressions(self, h):
         """(rho, p, T, a) as expressions of h (CasADi or numpy)."""
         decay = np.exp(-h / self.scale_height) if not isinstance(h, (ca.MX, ca.SX)) else ca.exp(
@@ -236,12 +240,19 @@ class USStandard1976:
         # CasADi: same knots and coefficients, value dimension fastest.
         coeffs = np.asarray(self._spline.c).reshape(-1)  # rows = basis functions, cols = (lnp, d)
         bs = ca.Function.bspline("us1976_lnp_d", [list(self._spline.t)], list(coeffs), [3], 2, {})
+        from envelope.collocation.lookups import Lookup
+
+        self._lookup = Lookup("us1976_lnp_d", bs)
         h = ca.MX.sym("h")
-        v = bs(ca.fmin(ca.fmax(h, self.z_min), self.z_max))
+        self.function = ca.Function("atmosphere_us1976", [h], list(self.evaluate(h)), ["h"], ["rho", "p", "T", "a"])
+
+    def evaluate(self, h):
+        """(rho, p, T, a) on SX, MX or numbers; the 1-D spline is an ``envelope.collocation.lookups``
+        look-up (recorded on SX), the rest plain arithmetic."""
+        v = self._lookup(ca.fmin(ca.fmax(h, self.z_min), self.z_max))
         lnp_h, d_h = self._extend(h, v[0], v[1], ca.fmin, ca.fmax, ca.tanh)
         rho = ca.exp(lnp_h - d_h)
-        self.function = ca.Function("atmosphere_us1976", [h], [rho, ca.exp(lnp_h), ca.exp(d_h) * US76_M0 / US76_R_STAR,
-                                    ca.sqrt(US76_GAMMA * ca.exp(d_h))], ["h"], ["rho", "p", "T", "a"])
+        return rho, ca.exp(lnp_h), ca.exp(d_h) * US76_M0 / US76_R_STAR, ca.sqrt(US76_GAMMA * ca.exp(d_h))
 
     def _extend(self, h, lnp_c, d_c, fmin, fmax, tanh):
         """Continue ln p linearly and d = ln(p/rho) with a bounded tanh outside the spline range

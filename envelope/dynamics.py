@@ -78,6 +78,7 @@ import casadi as ca
 import numpy as np
 
 from envelope.atmosphere import get_atmosphere
+from envelope.collocation import lookups
 from envelope.planet import EARTH, G0, Planet
 
 #: Parameter vector layout shared by every planar model (``Dynamics.param_names``).
@@ -110,6 +111,10 @@ class Dynamics:
     thrust_pressure: str = "throttled"
     param_names: tuple[str, ...] = PARAM_NAMES
     vehicle: object = field(default=None, repr=False)
+    #: the same right-hand side as an ``envelope.collocation.lookups.Composite`` (SX arithmetic
+    #: around the table look-ups): callable on SX inside a trace, which the optimiser
+    #: differentiates symbolically; ``f`` is its exact MX Function.
+    rhs: object = field(default=None, repr=False)
 
     @property
     def nx(self) -> int:
@@ -241,7 +246,10 @@ class _Forces:
         self.P = P
         self.r = P["R"] + h
         self.g = P["mu"] / (self.r * self.r)  # thesis ch. 3.2, errata item 2
-        rho, p_atm, _, a = atmosphere.function(h)
+        if hasattr(atmosphere, "evaluate"):
+            rho, p_atm, _, a = atmosphere.evaluate(h)
+        else:
+            rho, p_atm, _, a = lookups.call(atmosphere.function, h)
         self.rho, self.p_atm = rho, p_atm
         self.mach = V / a
         self.qbar = 0.5 * rho * V * V
@@ -249,8 +257,11 @@ class _Forces:
             CL = CD = Cm = 0.0 * V
         else:
             n_delta = getattr(aero, "n_delta", max(1, len(aero.flap_groups)))
-            d = delta if delta.numel() > 0 else ca.MX.zeros(n_delta, 1)
-            CL, CD, Cm = aero.function(self.mach, alpha, d)
+            d = delta if delta.numel() > 0 else ca.DM.zeros(n_delta, 1)
+            if hasattr(aero, "evaluate"):
+                CL, CD, Cm = aero.evaluate(self.mach, alpha, d)
+            else:
+                CL, CD, Cm = lookups.call(aero.function, self.mach, alpha, d)
         self.CL, self.CD, self.Cm = CL, CD, Cm
         # thesis ch. 2.3: L = qbar S CL, D = qbar S CD, M = qbar S l Cm (errata item 5)
         self.lift = self.qbar * P["S_ref"] * CL
@@ -286,16 +297,27 @@ def _resolve(vehicle, aero, atmosphere, planet, powered, thrust_pressure):
     return planet, atmosphere, bool(powered), default_params(vehicle, planet)
 
 
-def _finish(name, states, controls, x, u, p, xdot, outs, p0, aero, atmosphere, planet, powered, law, vehicle):
-    # dense outputs: structurally zero entries (e.g. no thrust) still occupy their slot
-    f = ca.Function(f"{name}_f", [x, u, p], [ca.densify(xdot)], ["x", "u", "p"], ["xdot"])
-    jac = ca.Function(f"{name}_jac_x", [x, u, p], [ca.densify(ca.jacobian(xdot, x))], ["x", "u", "p"], ["dxdot_dx"])
+def _finish(name, states, controls, equations, p0, aero, atmosphere, planet, powered, law, vehicle):
+    """Trace ``equations(x, u, p) -> (xdot, outputs dict)`` once on SX (``envelope.collocation.lookups``:
+    the atmosphere and aerodynamic tables are recorded look-ups, the rest SX arithmetic) and wrap it:
+    ``rhs`` (the Composite the optimiser differentiates), ``f`` / ``outputs`` (its exact MX Functions,
+    which the simulator calls) and ``jac_x``."""
+    x, u, p = ca.SX.sym("x", len(states)), ca.SX.sym("u", len(controls)), ca.SX.sym("p", len(PARAM_NAMES))
+    with lookups.trace() as t:
+        xdot, outs = equations(x, u, p)
     out_names = tuple(outs)
-    outputs = ca.Function(f"{name}_outputs", [x, u, p], [ca.densify(ca.vertcat(*[outs[k] for k in out_names]))],
-                          ["x", "u", "p"], ["y"])
+    # dense outputs: structurally zero entries (e.g. no thrust) still occupy their slot
+    rhs = lookups.Composite(f"{name}_f", [x, u, p], [ca.densify(xdot)], t.records, ["x", "u", "p"], ["xdot"])
+    out_c = lookups.Composite(f"{name}_outputs", [x, u, p],
+                              [ca.densify(ca.vertcat(*[ca.SX(outs[k]) for k in out_names]))], t.records,
+                              ["x", "u", "p"], ["y"])
+    f = rhs.function
+    X, U, P = ca.MX.sym("x", len(states)), ca.MX.sym("u", len(controls)), ca.MX.sym("p", len(PARAM_NAMES))
+    jac = ca.Function(f"{name}_jac_x", [X, U, P], [ca.densify(ca.jacobian(f(X, U, P), X))], ["x", "u", "p"],
+                      ["dxdot_dx"])
     return Dynamics(name=name, state_names=states, control_names=controls, f=f, jac_x=jac,
-                    outputs=outputs, output_names=out_names, p0=p0, aero=aero, atmosphere=atmosphere,
-                    planet=planet, powered=powered, thrust_pressure=law, vehicle=vehicle)
+                    outputs=out_c.function, output_names=out_names, p0=p0, aero=aero, atmosphere=atmosphere,
+                    planet=planet, powered=powered, thrust_pressure=law, vehicle=vehicle, rhs=rhs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -313,22 +335,25 @@ def point_mass(vehicle, aero=None, atmosphere=None, planet=None, powered=None,
     flaps = _flap_names(aero)
     states = ("V", "gamma", "h", "theta") + (("m",) if powered else ())
     controls = (("mdot",) if powered else ()) + ("alpha",) + flaps
-    x, u, p = ca.MX.sym("x", len(states)), ca.MX.sym("u", len(controls)), ca.MX.sym("p", len(PARAM_NAMES))
-    V, gamma, h = x[0], x[1], x[2]
-    m = x[4] if powered else p[PARAM_NAMES.index("mass")]
-    k = 1 if powered else 0
-    mdot = u[0] if powered else None
-    alpha = u[k]
-    delta = u[k + 1:]
-    F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
-    dV = (F.thrust * ca.cos(alpha) - F.drag) / m - F.g * ca.sin(gamma)
-    dgamma = (F.lift + F.thrust * ca.sin(alpha)) / (m * V) - (F.g / V - V / F.r) * ca.cos(gamma)
-    dh = V * ca.sin(gamma)
-    dtheta = V * ca.cos(gamma) / F.r
-    rates = [dV, dgamma, dh, dtheta] + ([-mdot] if powered else [])
-    outs = _common_outputs(F, alpha, m)
-    return _finish("point_mass", states, controls, x, u, p, ca.vertcat(*rates), outs, p0, aero,
-                   atmosphere, planet, powered, thrust_pressure, vehicle)
+
+    def equations(x, u, p):
+        V, gamma, h = x[0], x[1], x[2]
+        m = x[4] if powered else p[PARAM_NAMES.index("mass")]
+        k = 1 if powered else 0
+        mdot = u[0] if powered else None
+        alpha = u[k]
+        delta = u[k + 1:]
+        F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
+        dV = (F.thrust * ca.cos(alpha) - F.drag) / m - F.g * ca.sin(gamma)
+        dgamma = (F.lift + F.thrust * ca.sin(alpha)) / (m * V) - (F.g / V - V / F.r) * ca.cos(gamma)
+        dh = V * ca.sin(gamma)
+        dtheta = V * ca.cos(gamma) / F.r
+        rates = [dV, dgamma, dh, dtheta] + ([-mdot] if powered else [])
+        outs = _common_outputs(F, alpha, m)
+        return ca.vertcat(*rates), outs
+
+    return _finish("point_mass", states, controls, equations, p0, aero, atmosphere, planet, powered,
+                   thrust_pressure, vehicle)
 
 
 def pitch_point_mass(vehicle, aero=None, atmosphere=None, planet=None, powered=None,
@@ -346,23 +371,26 @@ def pitch_point_mass(vehicle, aero=None, atmosphere=None, planet=None, powered=N
     flaps = _flap_names(aero)
     states = ("V", "gamma", "h", "theta", "q", "alpha") + (("m",) if powered else ())
     controls = (("mdot",) if powered else ()) + flaps
-    x, u, p = ca.MX.sym("x", len(states)), ca.MX.sym("u", len(controls)), ca.MX.sym("p", len(PARAM_NAMES))
-    V, gamma, h, q, alpha = x[0], x[1], x[2], x[4], x[5]
-    m = x[6] if powered else p[PARAM_NAMES.index("mass")]
-    mdot = u[0] if powered else None
-    delta = u[1:] if powered else u
-    F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
-    dV = (F.thrust * ca.cos(alpha) - F.drag) / m - F.g * ca.sin(gamma)
-    dgamma = (F.lift + F.thrust * ca.sin(alpha)) / (m * V) - (F.g / V - V / F.r) * ca.cos(gamma)
-    dh = V * ca.sin(gamma)
-    dtheta = V * ca.cos(gamma) / F.r
-    dq = F.moment / p[i_iyy]
-    dalpha = q + dtheta - dgamma  # derived in the module docstring (errata item 4)
-    rates = [dV, dgamma, dh, dtheta, dq, dalpha] + ([-mdot] if powered else [])
-    outs = _common_outputs(F, alpha, m)
-    outs["pitch_attitude"] = alpha + gamma
-    return _finish("pitch_point_mass", states, controls, x, u, p, ca.vertcat(*rates), outs, p0, aero,
-                   atmosphere, planet, powered, thrust_pressure, vehicle)
+
+    def equations(x, u, p):
+        V, gamma, h, q, alpha = x[0], x[1], x[2], x[4], x[5]
+        m = x[6] if powered else p[PARAM_NAMES.index("mass")]
+        mdot = u[0] if powered else None
+        delta = u[1:] if powered else u
+        F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
+        dV = (F.thrust * ca.cos(alpha) - F.drag) / m - F.g * ca.sin(gamma)
+        dgamma = (F.lift + F.thrust * ca.sin(alpha)) / (m * V) - (F.g / V - V / F.r) * ca.cos(gamma)
+        dh = V * ca.sin(gamma)
+        dtheta = V * ca.cos(gamma) / F.r
+        dq = F.moment / p[i_iyy]
+        dalpha = q + dtheta - dgamma  # derived in the module docstring (errata item 4)
+        rates = [dV, dgamma, dh, dtheta, dq, dalpha] + ([-mdot] if powered else [])
+        outs = _common_outputs(F, alpha, m)
+        outs["pitch_attitude"] = alpha + gamma
+        return ca.vertcat(*rates), outs
+
+    return _finish("pitch_point_mass", states, controls, equations, p0, aero, atmosphere, planet, powered,
+                   thrust_pressure, vehicle)
 
 
 def local_horizontal(vehicle, aero=None, atmosphere=None, planet=None, powered=None,
@@ -377,29 +405,32 @@ def local_horizontal(vehicle, aero=None, atmosphere=None, planet=None, powered=N
     flaps = _flap_names(aero)
     states = ("u", "w", "h", "theta") + (("m",) if powered else ())
     controls = (("mdot",) if powered else ()) + ("Theta",) + flaps
-    x, u, p = ca.MX.sym("x", len(states)), ca.MX.sym("u", len(controls)), ca.MX.sym("p", len(PARAM_NAMES))
-    uh, w, h = x[0], x[1], x[2]
-    m = x[4] if powered else p[PARAM_NAMES.index("mass")]
-    k = 1 if powered else 0
-    mdot = u[0] if powered else None
-    Theta = u[k]
-    delta = u[k + 1:]
-    V = ca.sqrt(uh * uh + w * w)
-    gamma = ca.atan2(w, uh)
-    alpha = Theta - gamma
-    F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
-    F_h = F.thrust * ca.cos(Theta) - F.drag_over_V * uh - F.lift_over_V * w
-    F_v = F.thrust * ca.sin(Theta) - F.drag_over_V * w + F.lift_over_V * uh
-    du = F_h / m - uh * w / F.r
-    dw = F_v / m - F.g + uh * uh / F.r
-    dh = w
-    dtheta = uh / F.r
-    rates = [du, dw, dh, dtheta] + ([-mdot] if powered else [])
-    outs = _common_outputs(F, alpha, m)
-    outs["V"] = V
-    outs["gamma"] = gamma
-    return _finish("local_horizontal", states, controls, x, u, p, ca.vertcat(*rates), outs, p0, aero,
-                   atmosphere, planet, powered, thrust_pressure, vehicle)
+
+    def equations(x, u, p):
+        uh, w, h = x[0], x[1], x[2]
+        m = x[4] if powered else p[PARAM_NAMES.index("mass")]
+        k = 1 if powered else 0
+        mdot = u[0] if powered else None
+        Theta = u[k]
+        delta = u[k + 1:]
+        V = ca.sqrt(uh * uh + w * w)
+        gamma = ca.atan2(w, uh)
+        alpha = Theta - gamma
+        F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
+        F_h = F.thrust * ca.cos(Theta) - F.drag_over_V * uh - F.lift_over_V * w
+        F_v = F.thrust * ca.sin(Theta) - F.drag_over_V * w + F.lift_over_V * uh
+        du = F_h / m - uh * w / F.r
+        dw = F_v / m - F.g + uh * uh / F.r
+        dh = w
+        dtheta = uh / F.r
+        rates = [du, dw, dh, dtheta] + ([-mdot] if powered else [])
+        outs = _common_outputs(F, alpha, m)
+        outs["V"] = V
+        outs["gamma"] = gamma
+        return ca.vertcat(*rates), outs
+
+    return _finish("local_horizontal", states, controls, equations, p0, aero, atmosphere, planet, powered,
+                   thrust_pressure, vehicle)
 
 
 def _common_outputs(F, alpha, m):

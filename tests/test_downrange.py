@@ -17,7 +17,6 @@ import aerokit
 from envelope.aero_analytic import LinearCoefficients
 from envelope.collocation import Transcription
 from envelope.downrange import problems, solve_downrange, solver_settings, table_hash_for, verify_solution
-from envelope.downrange.fast_dynamics import _check_equal, build_fast_dynamics
 from envelope.downrange.precheck import booster_thrust_to_weight
 from envelope.dynamics import G0, local_horizontal, pitch_point_mass, point_mass
 from envelope.atmosphere import get_atmosphere
@@ -83,23 +82,6 @@ def test_clustered_mesh_shrinks_toward_touchdown():
     assert m[0] == 0.0 and m[-1] == 1.0 and (h > 0).all()
     assert h[-1] == pytest.approx(0.4 / 10 + 0.6 / 100) and h[0] == pytest.approx(1.6 / 10 - 0.6 / 100)
     assert (np.diff(h) < 0).all()
-
-
-@pytest.mark.parametrize("builder,model", [(local_horizontal, "local-horizontal"), (point_mass, "point-mass"),
-                                           (pitch_point_mass, "pitch")])
-def test_fast_dynamics_equal_the_reference_equations(builder, model):
-    """The optimiser's SX re-assembly equals envelope.dynamics to 1e-10 (analytic and table aero)."""
-    for name in (("ariane-lfbb",) if model == "local-horizontal" else ("shuttle",)):
-        v = aerokit.load_vehicle(name)
-        lin = LinearCoefficients(CL_delta=0.5, Cm_delta=-0.2, flap_groups=tuple(f.name for f in v.flaps))
-        for aero in (lin, None):
-            if aero is None:
-                from envelope.aero_model import AeroModel
-                aero = AeroModel.for_vehicle(v)
-            kw = {"powered": True} if model == "local-horizontal" else {"powered": False}
-            d = builder(v, aero=aero, **kw)
-            f = build_fast_dynamics(model, d)
-            assert _check_equal(f, d, model, seed=3) < 1e-10
 
 
 # ------------------------------------------------------------------------------------- booster solves

@@ -29,6 +29,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from . import lookups
+
 
 def _nonzeros(expr: ca.SX):
     """(vector of the structural nonzeros, their rows, their columns) of a sparse SX matrix."""
@@ -87,22 +89,30 @@ def structured_derivatives(tr):
     bcols = np.concatenate([np.arange(nx), (M - 1) * nx + np.arange(nx), [nz - 1] if free_tf else []]).astype(int)
 
     # ---- per-node SX derivative functions ------------------------------------------------------
+    # Table look-ups inside the node functions (``lookups``) are replaced by their Taylor stand-ins
+    # (first order for the Jacobian, second for the Hessian): exact derivatives, SX arithmetic,
+    # and the look-ups' own derivative functions evaluated numerically per node.
     w = ca.SX.sym("w", nw)
     p = ca.SX.sym("p", npar)
     xb, ub = w[:nx], w[nx:]
-    fb = tr._fbar(xb, ub, p)
-    gb = tr._gbar(xb, ub, p)
-    Lb = tr._Lbar(xb, ub, p)
+    with lookups.trace() as t:
+        fb0 = tr._fbar(xb, ub, p)
+        gb0 = tr._gbar(xb, ub, p)
+        Lb0 = tr._Lbar(xb, ub, p)
+    st1 = lookups.Stages(t.records, [w, p], 1)
+    fb, gb = st1.substitute([fb0, gb0])
     Jf, rf, cf = _nonzeros(ca.jacobian(fb, w))
     Jg, rg, cg = _nonzeros(ca.jacobian(gb, w))
-    jnode = ca.Function("jac_node", [w, p], [fb, Jf, Jg])
+    jnode = st1.function("jac_node", [fb, Jf, Jg])
 
     lD, lG = ca.SX.sym("lD", nx), ca.SX.sym("lG", n_path)
     a, b, a2, b2 = (ca.SX.sym(n) for n in ("a", "b", "a2", "b2"))
+    st2 = lookups.Stages(t.records, [w, p, lD, lG, a, b, a2, b2], 2)
+    fb, gb, Lb = st2.substitute([fb0, gb0, Lb0])
     ell = -a * ca.dot(lD, fb) + (ca.dot(lG, gb) if n_path else 0) + b * Lb
     Hn, rh, ch = _nonzeros(ca.triu(ca.hessian(ell, w)[0]))
     Xn, _, cx = _nonzeros(ca.jacobian(-a2 * ca.dot(lD, fb) + b2 * Lb, w))
-    hnode = ca.Function("hess_node", [w, p, lD, lG, a, b, a2, b2], [Hn, Xn])
+    hnode = st2.function("hess_node", [Hn, Xn])
 
     W = ca.vertcat(Xbc, Ub)
 

@@ -31,6 +31,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
+from . import lookups
 from .ocp import OCP, Constraint
 from .radau import radau_tables
 from .result import ActiveBound, OCPResult
@@ -85,12 +86,15 @@ class Guess:
 
 
 def _as_function(name, fn, args, n_out_expected=None):
-    """Wrap a user callable or casadi Function as an SX Function of the given symbol list (MX if the
-    callable cannot be evaluated on SX).  Returns (Function, is_sx)."""
+    """Wrap a user callable or casadi Function as an SX Function of the given symbol list; a
+    ``lookups.Composite`` when it calls table look-ups (``lookups``: SX arithmetic around numerical
+    look-ups, still differentiated symbolically); MX if it cannot be evaluated on SX at all.
+    Returns (function, is_sx): is_sx is True for the first two."""
     for sym in (ca.SX, ca.MX):
         syms = [sym.sym(a, n) for a, n in args]
         try:
-            out = fn(*syms)
+            with lookups.trace() as t:
+                out = fn(*syms)
             if isinstance(out, (list, tuple)):
                 out = ca.vertcat(*out)
             out = ca.vec(sym(out)) if not isinstance(out, sym) else ca.vec(out)
@@ -99,7 +103,10 @@ def _as_function(name, fn, args, n_out_expected=None):
             continue
         if n_out_expected is not None and out.numel() != n_out_expected:
             raise ValueError(f"{name} returns {out.numel()} values, expected {n_out_expected}")
-        return ca.Function(name, syms, [out], [a for a, _ in args], [name]), sym is ca.SX
+        names = [a for a, _ in args]
+        if sym is ca.SX and t.records:
+            return lookups.Composite(name, syms, [out], t.records, names, [name]), True
+        return ca.Function(name, syms, [out], names, [name]), sym is ca.SX
     raise TypeError(f"{name} could not be evaluated on CasADi symbols: {last}") from last
 
 
@@ -350,9 +357,12 @@ class Transcription:
         xb, ub, p = sym.sym("xbar", self.ocp.n_x), sym.sym("ubar", self.ocp.n_u), sym.sym("p", self.ocp.n_p)
         x = ca.DM(self.x_shift) + ca.DM(self.x_scale) * xb
         u = ca.DM(self.u_shift) + ca.DM(self.u_scale) * ub
-        out = fn(x, u, p)
+        with lookups.trace() as t:
+            out = fn(x, u, p)
         if out_scale is not None:
             out = out / ca.DM(out_scale)
+        if t.records:
+            return lookups.Composite(fn.name() + "_bar", [xb, ub, p], [out], t.records, ["xbar", "ubar", "p"], ["out"])
         return ca.Function(fn.name() + "_bar", [xb, ub, p], [out])
 
     def _mapped(self, fn, n, X, U, P):
@@ -457,6 +467,63 @@ class Transcription:
             parts.append([tf / self.t_scale])
         return np.concatenate(parts)
 
+    def transfer_multipliers(self, result: OCPResult) -> tuple[np.ndarray, np.ndarray]:
+        """IPOPT multipliers for this mesh from a result of another mesh of the same OCP.
+
+        The NLP multipliers of a collocation are quadratures of continuous densities (Garg et al.
+        2010, "costate estimation"): with the defects written as D x - T_i f (``module docstring``)
+        the Lagrangian term sum_c lambda_c (D x - T_i f)_c is the Radau quadrature of
+        int p (dx/dt - f) dt, so lambda_c = B_j p(t_c); a path constraint or a control / state
+        bound at collocation point c carries T_i B_j nu(t_c).  The densities p, nu are read off the
+        old mesh at its collocation points, interpolated linearly in time to the new ones and
+        weighted again; multipliers of the first and last state nodes (point masses of the boundary
+        conditions), of the boundary constraints and of tf are copied."""
+        tab = self.tables
+        d = self.degree
+        ocp = self.ocp
+        nx, nu = ocp.n_x, ocp.n_u
+        n_path = int(sum(self._path_sizes))
+
+        def weights(mesh, tf):
+            h = np.diff(mesh)
+            frac = np.concatenate([mesh[i] + h[i] * tab.tau[1:] for i in range(h.size)])
+            return frac * tf, np.tile(tab.B, h.size), np.repeat(h, d) * tf * np.tile(tab.B, h.size)
+
+        old_mesh = np.asarray(result.mesh, dtype=float)
+        if int(result.degree) != d:
+            raise ValueError(f"multiplier transfer needs the same degree ({result.degree} -> {d})")
+        tf_old = float(result.t_final)
+        t_o, B_o, W_o = weights(old_mesh, tf_old)
+        t_n, B_n, W_n = weights(self.mesh, tf_old)
+        Nc_o, M_o = t_o.size, t_o.size + 1
+        Nc_n, M_n = t_n.size, t_n.size + 1
+
+        def resample(dens):  # (rows, Nc_o) densities -> (rows, Nc_n)
+            return np.vstack([np.interp(t_n, t_o, row) for row in dens]) if dens.size else np.zeros((0, Nc_n))
+
+        lg, lx = np.asarray(result.lam_g, float), np.asarray(result.lam_x, float)
+        nD_o, nG_o = nx * Nc_o, n_path * Nc_o
+        defect = lg[:nD_o].reshape(nx, Nc_o, order="F") / B_o
+        path = lg[nD_o:nD_o + nG_o].reshape(n_path, Nc_o, order="F") / W_o
+        tail_g = lg[nD_o + nG_o:]
+        lam_g = np.concatenate([(resample(defect) * B_n).ravel(order="F"), (resample(path) * W_n).ravel(order="F"),
+                                tail_g])
+        nX_o = nx * M_o
+        X = lx[:nX_o].reshape(nx, M_o, order="F")
+        U = lx[nX_o:nX_o + nu * Nc_o].reshape(nu, Nc_o, order="F")
+        tail_x = lx[nX_o + nu * Nc_o:]
+        Xd = np.zeros((nx, Nc_o))
+        Xd[:, :-1] = X[:, 1:-1] / W_o[:-1]
+        Xd[:, -1] = Xd[:, -2] if Nc_o > 1 else 0.0
+        Xn = np.zeros((nx, M_n))
+        Xn[:, 1:] = resample(Xd) * W_n
+        Xn[:, 0], Xn[:, -1] = X[:, 0], X[:, -1]
+        Un = resample(U / W_o) * W_n
+        lam_x = np.concatenate([Xn.ravel(order="F"), Un.ravel(order="F"), tail_x])
+        if lam_g.size != self._lbg.size or lam_x.size != self._lbz.size:
+            raise ValueError("multiplier transfer: the result belongs to a different OCP")
+        return lam_x, lam_g
+
     def guess_from_result(self, result: OCPResult) -> Guess:
         """A ``Guess`` sampling a previous result's polynomials at this transcription's nodes."""
         tf = result.t_final
@@ -471,7 +538,8 @@ class Transcription:
         guess:      None (``default_guess``), a ``Guess``, or an ``OCPResult``.  A result from this
                     same transcription is reused exactly (primal, and dual unless ``warm_duals`` is
                     False: then IPOPT runs with warm-start options); a result from another mesh is
-                    resampled (primal only).
+                    resampled (primal; with ``warm_duals=True`` also the multipliers, see
+                    ``transfer_multipliers``).
         warm_duals: force (True) or forbid (False) the dual warm start; default: use it whenever the
                     guess is a result of this transcription.
         The NLP is not rebuilt: the only per-call cost is IPOPT (plus, on the first warm-started
@@ -489,12 +557,14 @@ class Transcription:
                     lam_x0, lam_g0 = guess.lam_x, guess.lam_g
             else:
                 z0 = self._guess_vector(self.guess_from_result(guess), p)
+                if warm_duals and guess.lam_x is not None:
+                    lam_x0, lam_g0 = self.transfer_multipliers(guess)
         elif isinstance(guess, Guess):
             z0 = self._guess_vector(guess, p)
         else:
             raise TypeError(f"guess must be None, a Guess or an OCPResult, got {type(guess).__name__}")
         if warm_duals and lam_x0 is None:
-            raise ValueError("warm_duals=True needs an OCPResult of this same transcription as the guess")
+            raise ValueError("warm_duals=True needs an OCPResult (with multipliers) as the guess")
         z0 = np.clip(z0, self._lbz, self._ubz)
         args = dict(x0=z0, p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg)
         if lam_x0 is not None:

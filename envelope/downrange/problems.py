@@ -62,7 +62,6 @@ import casadi as ca
 import numpy as np
 
 from envelope import dynamics as dm
-from envelope.downrange.fast_dynamics import build_fast_dynamics
 from envelope.collocation import collocation_error, refine_mesh
 from envelope.collocation import OCP, Constraint, ControlSpec, Objective, ParameterSpec, StateSpec, Transcription
 from envelope.planet import Planet
@@ -150,7 +149,7 @@ class DownrangeProblem:
     def _ocp(self) -> OCP:
         s, v = self.settings, self.vehicle
         pm = ca.DM(self.p_model)
-        f_phys = self.fast_f = build_fast_dynamics(self.model, self.dynamics)
+        f_phys = self.dynamics.rhs  # SX arithmetic around the table look-ups (collocation.lookups)
         n, nr = self.n_phys, len(self.rate_states)
         dyn_controls = self.dynamics.control_names
         others = [c for c in dyn_controls if c not in self.rate_states]
@@ -241,9 +240,9 @@ class DownrangeProblem:
         sign = 1.0 if objective == "min" else -1.0
         return np.concatenate([np.asarray(x0, dtype=float), [sign, float(h_max)]])
 
-    def solve(self, params, guess, transcription=None):
+    def solve(self, params, guess, transcription=None, warm_duals=None):
         self.n_solves += 1
-        return (transcription or self.transcription).solve(params, guess)
+        return (transcription or self.transcription).solve(params, guess, warm_duals=warm_duals)
 
     def refine(self, params, res):
         """Refine the mesh where the collocation residual exceeds ``refine_tol`` and re-solve,
@@ -262,7 +261,11 @@ class DownrangeProblem:
                 history[-1]["stopped"] = f"refined mesh would have {mesh.size - 1} > max_elements elements"
                 break
             tr2 = Transcription(self.ocp, mesh=mesh, degree=tr.degree, ipopt_options=self._ipopt)
-            r2 = self.solve(params, res, tr2)
+            r2 = self.solve(params, res, tr2, warm_duals=True)
+            if not r2.success:  # the transferred multipliers misled IPOPT: primal start only
+                it = r2.iterations
+                r2 = self.solve(params, res, tr2)
+                r2.iterations += it
             history[-1].update({"refined_to": int(tr2.n_elements), "status": r2.status,
                                 "iterations": int(r2.iterations), "solve_seconds": float(r2.solve_seconds),
                                 "build_seconds": float(tr2.build_seconds)})
