@@ -299,14 +299,16 @@ def test_solve_sequence_continues_along_a_parameter_sweep():
     assert max(r.iterations for r in results[1:]) < results[0].iterations  # warm starts help
 
 
+@pytest.mark.parametrize("interior", [0, 2])
 @pytest.mark.parametrize("make", [bryson_denham, min_time_double_integrator, brachistochrone])
-def test_structured_derivatives_equal_casadis(make):
+def test_structured_derivatives_equal_casadis(make, interior):
     """The per-node assembled Jacobian and Hessian equal CasADi's own, entry by entry and in
-    sparsity, at a random point with random multipliers (free and fixed tf, path constraints)."""
+    sparsity, at a random point with random multipliers (free and fixed tf, path constraints, rows at
+    interior check points)."""
     from envelope.collocation.derivatives import structured_derivatives
 
     ocp = make()
-    tr = Transcription(ocp, n_elements=4, degree=3, derivatives="casadi")
+    tr = Transcription(ocp, n_elements=4, degree=3, derivatives="casadi", interior_points=interior)
     jac_g, hess_lag = structured_derivatives(tr)
     nlp = tr._nlp
     oracle = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
@@ -321,3 +323,51 @@ def test_structured_derivatives_equal_casadis(make):
     assert J1.sparsity() == J2.sparsity() and H1.sparsity() == H2.sparsity()
     assert float(ca.norm_inf(J1 - J2)) <= 1e-12 * max(1.0, float(ca.norm_inf(J2)))
     assert float(ca.norm_inf(H1 - H2)) <= 1e-12 * max(1.0, float(ca.norm_inf(H2)))
+
+
+def test_tail_start_reproduces_the_remaining_flight_bellman():
+    """Bellman on the discretisation: re-solving the minimum-time double integrator from its state at
+    an element boundary, on the same elements (restricted mesh) and from ``tail_start``'s primal-dual
+    point, gives the remaining time tf* - t1 in a few iterations.  Smooth variant (a minimum-energy
+    cost on top of time keeps the optimum unique): x0 and v0 are parameters, so the tail's initial
+    state is one too."""
+    ocp = OCP(
+        dynamics=lambda x, u, p: ca.vertcat(x[1], u[0]),
+        states=[StateSpec("x", -5.0, 5.0), StateSpec("v", -5.0, 5.0)],
+        controls=[ControlSpec("u", -1.0, 1.0)],
+        t_final=(0.1, 10.0),
+        parameters=[ParameterSpec("x0", 1.0), ParameterSpec("v0", 0.0)],
+        initial={"x": "x0", "v": "v0"},
+        final={"x": 0.0, "v": 0.0},
+        objective=Objective(mayer=lambda x0, xf, tf, p: tf, lagrange=lambda x, u, p: 0.5 * u[0] ** 2),
+    )
+    tr = Transcription(ocp, n_elements=12, degree=3)
+    res = tr.solve({"x0": 1.0, "v0": 0.0})
+    assert res.success
+    k = 4
+    j = k * tr.degree
+    sub = Transcription(ocp, mesh=(tr.mesh[k:] - tr.mesh[k]) / (1.0 - tr.mesh[k]), degree=3)
+    params = {"x0": float(res.x[0, j]), "v0": float(res.x[1, j])}
+    r2 = sub.solve(params, start=sub.tail_start(res, k, params))
+    assert r2.success and r2.iterations <= 5
+    assert r2.t_final == pytest.approx(res.t_final - res.t[j], rel=1e-6)
+    with pytest.raises(ValueError, match="restricted"):
+        tr.tail_start(res, k, params)
+
+
+def test_interior_points_keep_a_state_bound_between_the_nodes():
+    """Bryson-Denham with x <= l active on an arc: at the nodes only, the state polynomial bulges above
+    l between them; with the bound also at 2 interior points per element the dense overshoot shrinks,
+    and J stays 4 / (9 l) (Bryson & Ho 1975, sec. 3.11)."""
+    l = 1.0 / 9.0
+    t = np.linspace(0.0, 1.0, 4001)
+    over = {}
+    for k in (0, 2):
+        tr = Transcription(bryson_denham(l), n_elements=5, degree=3, interior_points=k)
+        res = tr.solve()
+        assert res.success
+        assert res.objective == pytest.approx(4.0 / (9.0 * l), rel=2e-2)
+        over[k] = float(np.max(res.states_at(t)[0]) - l)
+    assert over[0] > 3e-4 and over[2] < 0.05 * over[0]  # measured 6.0e-4 -> 2.5e-6
+    with pytest.raises(ValueError, match="at most the degree"):
+        Transcription(bryson_denham(l), n_elements=4, degree=3, interior_points=4)

@@ -21,6 +21,11 @@ Workflow
 5. Optionally refine (``refinement``): ``collocation_error(tr, res)`` per element, and
    ``solve_adaptive(ocp, ...)`` which splits elements until the residual estimate is below ``tol``.
 
+Table look-ups (``lookups``): a dynamics function may call B-spline tables (atmosphere, aerodynamic
+surrogate) that CasADi cannot evaluate on SX.  Written with ``lookups.Lookup`` / ``lookups.call`` (as
+``envelope.dynamics`` does), it is traced once: the arithmetic stays SX, the look-ups stay numerical,
+and the per-node Jacobian and Hessian are exact through Taylor stand-ins of the look-ups.
+
 Scaling is automatic from the bounds (value = shift + scale * scaled, scaled in [-1, 1]), defects
 are divided by the state scales, path/boundary constraints by their largest finite bound, time by
 the upper tf bound; every scale can be given explicitly.  The user never sees scaled values.
@@ -38,6 +43,7 @@ Example (Bryson & Ho 1975, sec. 3.11: double integrator with a state constraint 
     res = Transcription(ocp, n_elements=30, degree=3).solve()   # res.objective ~ 4/(9 l) = 4
 """
 
+from . import lookups
 from .ocp import OCP, Constraint, ControlSpec, Objective, ParameterSpec, StateSpec
 from .radau import radau_tables
 from .refinement import collocation_error, refine_mesh, solve_adaptive
@@ -47,5 +53,5 @@ from .transcription import DEFAULT_IPOPT_OPTIONS, Guess, Transcription
 __all__ = [
     "OCP", "StateSpec", "ControlSpec", "ParameterSpec", "Constraint", "Objective",
     "Transcription", "Guess", "OCPResult", "ActiveBound", "radau_tables",
-    "collocation_error", "refine_mesh", "solve_adaptive", "DEFAULT_IPOPT_OPTIONS",
+    "collocation_error", "refine_mesh", "solve_adaptive", "DEFAULT_IPOPT_OPTIONS", "lookups",
 ]

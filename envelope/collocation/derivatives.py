@@ -70,6 +70,22 @@ class _Assembler:
         return ca.MX(sp, ca.mtimes(gather, ca.vertcat(*self.values)))
 
 
+def _interior_node_functions(I):
+    """Per interior point: rows' Jacobian and the upper triangle of the weighted rows' Hessian with
+    respect to the element's variables (look-ups through their Taylor stand-ins)."""
+    v, p, lw, lc, rows = I["v"], I["p"], I["lw"], I["lc"], I["rows"]
+    mu = ca.SX.sym("mu", I["n_rows"])
+    st1 = lookups.Stages(I["records"], [v, p, lw, lc], 1)
+    (r1,) = st1.substitute([rows])
+    J, rj, cj = _nonzeros(ca.jacobian(r1, v))
+    jI = st1.function("interior_jac", [J])
+    st2 = lookups.Stages(I["records"], [v, p, lw, lc, mu], 2)
+    (r2,) = st2.substitute([rows])
+    H, rh, ch = _nonzeros(ca.triu(ca.hessian(ca.dot(mu, r2), v)[0]))
+    hI = st2.function("interior_hess", [H])
+    return jI, hI, rj, cj, rh, ch
+
+
 def structured_derivatives(tr):
     """(jac_g, hess_lag) Functions in the signatures the CasADi IPOPT interface expects:
     nlp_jac_g(x, p) -> (g, jac_g_x) and nlp_hess_l(x, p, lam_f, lam_g) -> triu Hessian."""
@@ -80,7 +96,9 @@ def structured_derivatives(tr):
     npar, nw = tr.ocp.n_p, nx + nu
     ng = S["n_g"]
     nD, nG = nx * Nc, n_path * Nc
-    nB = ng - nD - nG
+    I = tr._interior
+    nI = I["n_rows"] * I["k"] * tr.n_elements if I is not None else 0
+    nB = ng - nD - nG - nI
     g = tr._nlp["g"]
 
     # global column of local variable l of collocation point c: xbar at node c+1, then ubar at c
@@ -141,6 +159,13 @@ def structured_derivatives(tr):
         if rb.size:
             jb = ca.Function("jac_bnd", [wb, Ps], [Jb_expr.nz[:]])
             jac.add(nD + nG + rb, bcols[cb], jb(ca.vertcat(Xb[:, 0], Xb[:, M - 1], tau), P))
+    if nI:
+        jI_fn, hI_fn, rI_j, cI_j, rI_h, cI_h = _interior_node_functions(I)
+        NI = I["k"] * tr.n_elements
+        JI = jI_fn.map(NI)(I["VE"], P, I["LW"], I["LC"])
+        q = np.arange(NI)[:, None]
+        el = q // I["k"]
+        jac.add(nD + nG + nB + q * I["n_rows"] + rI_j[None, :], I["ecols"][el, cI_j[None, :]], JI)
     jac_g = ca.Function("nlp_jac_g", [z, P], [g, jac.matrix()], ["x", "p"], ["g", "jac_g_x"])
 
     # ---- Hessian of the Lagrangian -------------------------------------------------------------
@@ -170,6 +195,10 @@ def structured_derivatives(tr):
     if rb.size:
         hb = ca.Function("hess_bnd", [wb, Ps, sig, lb], [Hb_expr.nz[:]])
         hess.add(bcols[rb], bcols[cb], hb(ca.vertcat(Xb[:, 0], Xb[:, M - 1], tau), P, lam_f, LB))
+    if nI and rI_h.size:
+        LI = ca.reshape(lam_g[nD + nG + nB:], I["n_rows"], NI)
+        HI = hI_fn.map(NI)(I["VE"], P, I["LW"], I["LC"], LI)
+        hess.add(I["ecols"][el, rI_h[None, :]], I["ecols"][el, cI_h[None, :]], HI)
     hess_lag = ca.Function("nlp_hess_l", [z, P, lam_f, lam_g], [hess.matrix()],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     return jac_g, hess_lag

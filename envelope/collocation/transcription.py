@@ -139,13 +139,21 @@ class Transcription:
                  derivatives need SX-evaluable user functions and ``expand=False``; otherwise
                  "casadi" is used (``self.derivatives`` tells which).
 
+    interior_points: k > 0 also imposes the state bounds of ``interior_states`` (default: every state
+                 with a finite bound) and every path constraint at k points inside each element, the
+                 midpoints of the k widest gaps between its state nodes, where the states are the
+                 element's polynomial and the controls its control polynomial.  Collocation imposes
+                 bounds at the nodes only; a state riding its bound overshoots between them (measured
+                 on the downrange problems: up to 0.8 deg beyond the flight-path-angle bound, 67 m
+                 above the altitude cap).  The rows come last in g (after the boundary rows).
+
     Attributes: ``build_seconds`` (graph + nlpsol construction), ``n_collocation_points``,
     ``node_fractions`` (M,), ``nlp_size`` (variables, constraints).
     """
 
     def __init__(self, ocp: OCP, n_elements: int = 20, degree: int = 3, mesh=None, *, expand: bool = False,
                  ipopt_options: Mapping | None = None, active_tol: float = ACTIVE_TOL, evaluation: str = "map",
-                 derivatives: str = "structured"):
+                 derivatives: str = "structured", interior_points: int = 0, interior_states=None):
         t_start = time.perf_counter()
         self._key = next(_KEYS)
         if derivatives not in ("structured", "casadi"):
@@ -268,11 +276,13 @@ class Transcription:
         lbX = np.tile(((xlo - xsh) / xsc)[:, None], (1, M))
         ubX = np.tile(((xhi - xsh) / xsc)[:, None], (1, M))
         bnd_parts, bnd_lo, bnd_hi = [], [], []
+        bnd_rows = []  # (node column, state index) of the parameter equalities, in row order
         for which, col in (("initial", 0), ("final", M - 1)):
             for name, val in getattr(ocp, which).items():
                 j = ocp.state_index(name)
                 if isinstance(val, str):  # equal to a parameter: linear equality in the NLP
                     k = ocp.parameter_index(val)
+                    bnd_rows.append((col, j))
                     bnd_parts.append((xb0_s if col == 0 else xbf_s)[j] - (P_s[k] - xsh[j]) / xsc[j])
                     bnd_lo.append([0.0])
                     bnd_hi.append([0.0])
@@ -292,12 +302,20 @@ class Transcription:
             bnd_parts.append(val / ca.DM(sc))
             bnd_lo.append(c.lower / sc)
             bnd_hi.append(c.upper / sc)
+        self._bnd_rows = bnd_rows
         self._bnd = ca.Function("bnd", bsyms, [ca.vertcat(*bnd_parts) if bnd_parts else ca.MX(0, 1)])
         if bnd_parts:
             g_parts.append(self._bnd(Xb[:, 0], Xb[:, M - 1], tau, P))
             lbg.append(np.concatenate([np.atleast_1d(b) for b in bnd_lo]))
             ubg.append(np.concatenate([np.atleast_1d(b) for b in bnd_hi]))
             g_names.append(("boundary", int(sum(np.atleast_1d(b).size for b in bnd_lo))))
+        self._interior = self._interior_rows(int(interior_points), interior_states, Xb, Ub, P, xlo, xhi, xsh, xsc,
+                                             path_scale, sx2)
+        if self._interior is not None:
+            g_parts.append(self._interior["g"])
+            lbg.append(self._interior["lbg"])
+            ubg.append(self._interior["ubg"])
+            g_names.append(("interior", int(self._interior["lbg"].size)))
         ulo = np.array([c.lower for c in ocp.controls])
         uhi = np.array([c.upper for c in ocp.controls])
         lbU = np.tile(((ulo - ush) / usc)[:, None], (1, Nc)) if nu else np.zeros((0, Nc))
@@ -351,6 +369,59 @@ class Transcription:
         self.build_seconds = time.perf_counter() - t_start
 
     # ---------------------------------------------------------------------------------------------
+    def _interior_rows(self, k, names, Xb, Ub, P, xlo, xhi, xsh, xsc, path_scale, path_is_sx):
+        """Rows imposing state bounds and path constraints between the nodes (``interior_points``)."""
+        if k <= 0:
+            return None
+        ocp, tab, d, N = self.ocp, self.tables, self.degree, self.n_elements
+        if k > d:
+            raise ValueError(f"interior_points = {k} is not allowed: at most the degree ({d})")
+        if not path_is_sx and ocp.path:
+            raise ValueError("interior_points needs SX-evaluable path constraints")
+        nx, nu, npar = ocp.n_x, ocp.n_u, ocp.n_p
+        if names is None:
+            names = [st.name for st in ocp.states if (math.isfinite(st.lower) or math.isfinite(st.upper))
+                     and st.lower < st.upper]
+        sidx = [ocp.state_index(n) for n in names]
+        gaps = np.diff(tab.tau)
+        widest = np.sort(np.argsort(-gaps, kind="stable")[:k])
+        taus = 0.5 * (tab.tau[widest] + tab.tau[widest + 1])
+        Ls, Lc = tab.state_basis(taus), tab.control_basis(taus)  # (k, d+1), (k, d)
+        nv = (d + 1) * nx + d * nu
+        v, p = ca.SX.sym("v", nv), ca.SX.sym("p", npar)
+        lw, lc = ca.SX.sym("lw", d + 1), ca.SX.sym("lc", d)
+        Xe = ca.reshape(v[:(d + 1) * nx], nx, d + 1)
+        Ue = ca.reshape(v[(d + 1) * nx:], nu, d) if nu else ca.SX(0, d)
+        xq = ca.mtimes(Xe, lw)
+        uq = ca.mtimes(Ue, lc) if nu else ca.SX(0, 1)
+        with lookups.trace() as t:
+            rows = [xq[i] for i in sidx] + ([self._gbar(xq, uq, p)] if ocp.path else [])
+        rows = ca.vertcat(*rows)
+        n_rows = int(rows.numel())
+        st0 = lookups.Stages(t.records, [v, p, lw, lc], 0)
+        fI = st0.function("interior", st0.substitute([rows]))
+        # element variables per interior point (element-major, point-minor)
+        cols = []
+        for i in range(N):
+            ve = ca.vertcat(ca.vec(Xb[:, i * d:i * d + d + 1]), ca.vec(Ub[:, i * d:(i + 1) * d]) if nu else ca.MX(0, 1))
+            cols += [ve] * k
+        VE = ca.horzcat(*cols)
+        LW = ca.DM(np.tile(Ls.T, (1, N)))
+        LC = ca.DM(np.tile(Lc.T, (1, N)))
+        G = fI.map(N * k)(VE, P, LW, LC)
+        lo = list((xlo[sidx] - xsh[sidx]) / xsc[sidx])
+        hi = list((xhi[sidx] - xsh[sidx]) / xsc[sidx])
+        if ocp.path:
+            lo += list(np.concatenate([c.lower for c in ocp.path]) / path_scale)
+            hi += list(np.concatenate([c.upper for c in ocp.path]) / path_scale)
+        # variable columns of element i in the decision vector (for the structured derivatives)
+        nX = nx * (N * d + 1)
+        ecols = np.array([np.concatenate([np.arange((i * d) * nx, (i * d + d + 1) * nx),
+                                          nX + np.arange((i * d) * nu, (i * d + d) * nu)]) for i in range(N)])
+        return {"g": ca.vec(G), "lbg": np.tile(lo, N * k), "ubg": np.tile(hi, N * k), "k": k, "taus": taus,
+                "names": tuple(names), "n_rows": n_rows, "records": t.records, "v": v, "p": p, "lw": lw, "lc": lc,
+                "rows": rows, "VE": VE, "LW": LW, "LC": LC, "ecols": ecols}
+
     def _scaled(self, fn, is_sx, out_scale=None):
         """fn(x, u, p) as a function of the scaled x, u (optionally divided by out_scale)."""
         sym = ca.SX if is_sx else ca.MX
@@ -505,9 +576,11 @@ class Transcription:
         nD_o, nG_o = nx * Nc_o, n_path * Nc_o
         defect = lg[:nD_o].reshape(nx, Nc_o, order="F") / B_o
         path = lg[nD_o:nD_o + nG_o].reshape(n_path, Nc_o, order="F") / W_o
-        tail_g = lg[nD_o + nG_o:]
+        nI_o = self._interior["n_rows"] * self._interior["k"] * (old_mesh.size - 1) if self._interior else 0
+        tail_g = lg[nD_o + nG_o:lg.size - nI_o]  # boundary rows (interior rows restart at 0)
+        nI_n = self._interior["n_rows"] * self._interior["k"] * self.n_elements if self._interior else 0
         lam_g = np.concatenate([(resample(defect) * B_n).ravel(order="F"), (resample(path) * W_n).ravel(order="F"),
-                                tail_g])
+                                tail_g, np.zeros(nI_n)])
         nX_o = nx * M_o
         X = lx[:nX_o].reshape(nx, M_o, order="F")
         U = lx[nX_o:nX_o + nu * Nc_o].reshape(nu, Nc_o, order="F")
@@ -531,7 +604,64 @@ class Transcription:
         return Guess(t=t, states=result.states_at(t), controls=result.controls_at(t), t_final=tf)
 
     # ---- solve -------------------------------------------------------------------------------------
-    def solve(self, params=None, guess=None, *, warm_duals: bool | None = None) -> OCPResult:
+    def tail_start(self, result: OCPResult, first_element: int, params) -> tuple:
+        """Exact primal-dual start for this transcription when its mesh is ``result``'s mesh restricted
+        to the elements from ``first_element`` on (renormalised) and its initial conditions are the
+        parameters set to the state there: a Bellman re-solve of the remaining flight.
+
+        The tail's states, controls, defect and path multipliers are the parent's (the same elements
+        and Radau weights; multipliers are quadratures over the same element durations); the
+        multipliers of the new initial-condition rows follow from stationarity at the first node
+        (grad f + J' lambda_g + lambda_x = 0), the tf bound multiplier is 0.  Returns
+        (z, lam_x, lam_g) for ``solve(start=...)``."""
+        ocp, d = self.ocp, self.degree
+        nx, nu = ocp.n_x, ocp.n_u
+        n_path = int(sum(self._path_sizes))
+        pm = np.asarray(result.mesh, dtype=float)
+        k = int(first_element)
+        sub = (pm[k:] - pm[k]) / (1.0 - pm[k])
+        if sub.size != self.mesh.size or not np.allclose(sub, self.mesh, rtol=0, atol=1e-12) or result.degree != d:
+            raise ValueError("tail_start: this transcription's mesh is not the parent's mesh restricted to the tail")
+        if result.lam_x is None or result.z.size == 0:
+            raise ValueError("tail_start needs a result with its NLP vectors (z, lam_x, lam_g)")
+        j = k * d
+        Mp = (pm.size - 1) * d + 1
+        Ncp = Mp - 1
+        nXp = nx * Mp
+        z, lx, lg = (np.asarray(a, float) for a in (result.z, result.lam_x, result.lam_g))
+        pick = lambda v, rows, cols, c0: v.reshape(rows, cols, order="F")[:, c0:].ravel(order="F")  # noqa: E731
+        tf_tail = float(result.t_final - result.t[j])
+        z_new = [pick(z[:nXp], nx, Mp, j), pick(z[nXp:nXp + nu * Ncp], nu, Ncp, j)]
+        lx_X = lx[:nXp].reshape(nx, Mp, order="F")[:, j:].copy()
+        lx_X[:, 0] = 0.0
+        lx_new = [lx_X.ravel(order="F"), pick(lx[nXp:nXp + nu * Ncp], nu, Ncp, j)]
+        if ocp.free_final_time:
+            z_new.append([tf_tail / self.t_scale])
+            lx_new.append([0.0])
+        z_new, lx_new = np.concatenate(z_new), np.concatenate(lx_new)
+        nDp, nGp = nx * Ncp, n_path * Ncp
+        nI = self._interior["n_rows"] * self._interior["k"] * self.n_elements if self._interior else 0
+        nB = self._lbg.size - nx * self.n_collocation_points - n_path * self.n_collocation_points - nI
+        rI = self._interior["n_rows"] * self._interior["k"] if self._interior else 0
+        lg_int = lg[lg.size - rI * (pm.size - 1):].reshape(-1)[rI * k:] if rI else np.zeros(0)  # same elements
+        lg_new = np.concatenate([pick(lg[:nDp], nx, Ncp, j), pick(lg[nDp:nDp + nGp], n_path, Ncp, j), np.zeros(nB),
+                                 lg_int])
+        # initial-condition multipliers from stationarity at the first node
+        p = self.ocp.parameter_vector(params)
+        if not hasattr(self, "_grad_f"):
+            self._grad_f = ca.Function("grad_f", [self._nlp["x"], self._nlp["p"]],
+                                       [ca.gradient(self._nlp["f"], self._nlp["x"])])
+        jac = self._derivative_functions.get("jac_g")
+        J = jac(z_new, p)[1] if jac is not None else ca.Function(
+            "jg", [self._nlp["x"], self._nlp["p"]], [ca.jacobian(self._nlp["g"], self._nlp["x"])])(z_new, p)
+        r = np.asarray(self._grad_f(z_new, p)).ravel() + np.asarray(ca.mtimes(J.T, ca.DM(lg_new))).ravel() + lx_new
+        row0 = self._lbg.size - nB - nI
+        for i, (col, st) in enumerate(self._bnd_rows):
+            if col == 0:
+                lg_new[row0 + i] = -r[st]
+        return z_new, lx_new, lg_new
+
+    def solve(self, params=None, guess=None, *, warm_duals: bool | None = None, start=None) -> OCPResult:
         """Solve the NLP for the given problem parameters.
 
         params:     None, {name: value} (missing names take their defaults) or a vector.
@@ -542,13 +672,17 @@ class Transcription:
                     ``transfer_multipliers``).
         warm_duals: force (True) or forbid (False) the dual warm start; default: use it whenever the
                     guess is a result of this transcription.
+        start:      (z, lam_x, lam_g) NLP vectors to start from (primal-dual warm start; overrides
+                    ``guess``), e.g. ``tail_start``.
         The NLP is not rebuilt: the only per-call cost is IPOPT (plus, on the first warm-started
         call, building the warm-start solver once, reported as ``warm_build_seconds``).
         """
         p = self.ocp.parameter_vector(params)
         self._check_boundary_parameters(p)
         lam_x0 = lam_g0 = None
-        if guess is None:
+        if start is not None:  # exact NLP vectors (z, lam_x, lam_g), e.g. from tail_start
+            z0, lam_x0, lam_g0 = (np.asarray(a, dtype=float) for a in start)
+        elif guess is None:
             z0 = self._guess_vector(self.default_guess(p), p)
         elif isinstance(guess, OCPResult):
             if guess.transcription_key == self._key and guess.z.size == self._layout[2]:
