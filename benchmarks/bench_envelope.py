@@ -3,7 +3,9 @@ workers (scaling ratio), median solve time, converged/verified counts.
 
 Target (issue 7): under 5 minutes on a 2-core machine.  Each configuration uses a fresh store, so
 nothing is reused between the 1- and 2-worker runs.
-Run: `.venv/bin/python benchmarks/bench_envelope.py [--workers 1,2]`.
+Run: `.venv/bin/python benchmarks/bench_envelope.py [--workers 1,2] [--keep DIR]`.  With ``--keep`` the stores
+of the last configuration stay in DIR (``<vehicle>.sqlite``), so ``envelope run`` / ``envelope show`` can write
+their reports and figures from them without solving again.
 """
 
 from __future__ import annotations
@@ -20,31 +22,41 @@ V0 = [10.0, 100.0, 1000.0, 5000.0]
 GAMMA0_DEG = [0.0, -30.0, -60.0, -90.0]
 
 
-def run(workers: int) -> dict:
+def run(workers: int, keep: str | None = None) -> dict:
     t0 = time.perf_counter()
     counts = {"converged": 0, "verified": 0, "infeasible": 0, "failed": 0}
     solve_times = []
+    per_vehicle = {}
     with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(keep) if keep else Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
         for vehicle in ("ariane-lfbb", "shuttle"):
-            env = generate(vehicle, v0=V0, gamma0_deg=GAMMA0_DEG, h0=80e3, store=Path(tmp) / f"{vehicle}.sqlite",
-                           workers=workers, progress=False)
+            store = folder / f"{vehicle}.sqlite"
+            for stale in (store, Path(f"{store}-wal"), Path(f"{store}-shm")):
+                stale.unlink(missing_ok=True)  # a fresh store: nothing reused between configurations
+            tv = time.perf_counter()
+            env = generate(vehicle, v0=V0, gamma0_deg=GAMMA0_DEG, h0=80e3, store=store, workers=workers, progress=False)
+            per_vehicle[vehicle] = time.perf_counter() - tv
             for k, v in env.counts().items():
                 counts[k] += v
             solve_times += [s.solve_seconds for s in env.solutions if s.iterations]
-    return {"wall": time.perf_counter() - t0, "counts": counts,
+    return {"wall": time.perf_counter() - t0, "counts": counts, "per_vehicle": per_vehicle,
             "median_solve": statistics.median(solve_times) if solve_times else float("nan")}
 
 
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--workers", default="1,2")
+    p.add_argument("--keep", default=None, help="keep the last configuration's stores in this folder")
     args = p.parse_args()
     results = {}
     for w in (int(x) for x in args.workers.split(",")):
-        results[w] = r = run(w)
+        results[w] = r = run(w, args.keep)
         c = r["counts"]
-        print(f"workers {w}: wall {r['wall']:.1f} s, median solve {r['median_solve']:.2f} s, converged {c['converged']} "
-              f"(verified {c['verified']}), infeasible {c['infeasible']}, failed {c['failed']} of 64")
+        split = ", ".join(f"{k} {v:.1f} s" for k, v in r["per_vehicle"].items())
+        print(f"workers {w}: wall {r['wall']:.1f} s ({split}), median solve {r['median_solve']:.2f} s, converged "
+              f"{c['converged']} (verified {c['verified']}), infeasible {c['infeasible']}, failed {c['failed']} of 64",
+              flush=True)
     if 1 in results and 2 in results:
         print(f"scaling: 1 -> 2 workers speed-up {results[1]['wall'] / results[2]['wall']:.2f}x")
 

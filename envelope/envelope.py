@@ -337,8 +337,9 @@ class Envelope:
             report.append("## Verification\n")
             report.append(f"- re-propagation (feasibility): {len(fe)} checked, max downrange error "
                           f"{(max(fe) * 100 if fe else float('nan')):.3f} %")
-            report.append(f"- Bellman re-solve from one third of the flight: {len(be)} checked, max remaining-downrange "
-                          f"error {(max(be) * 100 if be else float('nan')):.3f} %")
+            report.append(f"- Bellman re-solve from about one third of the flight (an element boundary, the same "
+                          f"elements): {len(be)} checked, max remaining-downrange error "
+                          f"{(max(be) * 100 if be else float('nan')):.3f} %")
             report.append("- tolerances (envelope.downrange.settings): 1 % of the downrange or an absolute floor, "
                           "whichever is larger; each solution's `verification` holds its own numbers")
             report.append(f"- verified: {sum(s.verified for s in ver)} of {len(ver)} converged solutions\n")

@@ -76,6 +76,15 @@ def test_table_hash_is_the_aero_models():
     assert table_hash_for("shuttle", s) == AeroModel.for_vehicle("shuttle").table_hash  # same default grid
 
 
+def test_clustered_mesh_at_both_ends_is_symmetric_and_finest_at_the_ends():
+    m = problems.clustered_mesh(12, 0.6, "both")
+    h = np.diff(m)
+    assert m[0] == 0.0 and m[-1] == 1.0 and (h > 0).all()
+    assert np.allclose(h, h[::-1], rtol=0, atol=1e-15) and h[0] < 0.6 * h[6]
+    with pytest.raises(ValueError, match="allowed"):
+        problems.clustered_mesh(12, 0.6, "middle")
+
+
 def test_clustered_mesh_shrinks_toward_touchdown():
     m = problems.clustered_mesh(10, 0.6)
     h = np.diff(m)
@@ -183,3 +192,41 @@ def test_glider_pitch_model_is_selectable_and_solves_one_case():
     assert s.status == "failed" and "not verified" in s.reason  # verify=False never claims "converged"
     assert s.arrays["V"][-1] == pytest.approx(200.0, abs=1e-6)
     assert set(s.arrays) >= {"q", "alpha", "delta_elevon_inboard", "delta_elevon_outboard_rate"}
+
+
+def test_neighbour_is_near_only_for_close_entry_states():
+    from envelope.downrange.guess import neighbour_is_near
+
+    prob = problems.get_problem(aerokit.load_vehicle("shuttle"), solver_settings("shuttle", n_elements=4),
+                                LinearCoefficients(flap_groups=("elevon_inboard", "elevon_outboard")))
+    arrays = {"V": np.array([1000.0, 900.0]), "gamma": np.array([math.radians(-30.0), 0.0]),
+              "h": np.array([80e3, 0.0])}
+    assert neighbour_is_near(prob, arrays, np.array([1200.0, math.radians(-35.0), 80e3, 0.0]))
+    assert not neighbour_is_near(prob, arrays, np.array([5000.0, math.radians(-30.0), 80e3, 0.0]))
+    assert not neighbour_is_near(prob, arrays, np.array([1000.0, math.radians(-60.0), 80e3, 0.0]))
+    assert not neighbour_is_near(prob, {}, np.array([1000.0, 0.0, 80e3, 0.0]))
+
+
+def test_mesh_fallbacks_keep_the_best_verified_attempt(monkeypatch):
+    """When the first mesh gives no verified answer, each fallback mesh is solved; the best verified
+    downrange wins, the work of every attempt is counted and each attempt is recorded."""
+    import envelope.downrange as dr
+    from envelope.solution import Solution
+
+    calls = []
+
+    def fake(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, base, numbers):
+        calls.append(s["mesh_cluster_ends"])
+        ok = s["mesh_cluster_ends"] != "both"
+        return Solution(status="converged" if ok else "failed", reason="IPOPT Solve_Succeeded; verified" if ok else
+                        "IPOPT Solve_Succeeded but verification failed: path", downrange_deg=1.0 + len(calls),
+                        iterations=100, solve_seconds=2.0, verification={"passed": ok, "mesh_cluster_ends":
+                        s["mesh_cluster_ends"]}, **{k: val for k, val in base.items()})
+    monkeypatch.setattr(dr, "_attempt", fake)
+    sol = dr.solve_downrange("shuttle", 1000.0, -30.0, 80e3, "min",
+                             settings={"mesh_fallbacks": [["touchdown", 0.0], ["touchdown", 0.3]]})
+    assert calls == ["both", "touchdown", "touchdown"]
+    assert sol.converged and sol.downrange_deg == 3.0  # the smaller verified minimum (2.0 failed)
+    assert sol.iterations == 300 and sol.solve_seconds == 6.0
+    assert [a["status"] for a in sol.verification["mesh_attempts"]] == ["failed", "converged", "converged"]
+    assert sol.settings["mesh_cluster_ends"] == "both"  # the requested settings, as the store keys them

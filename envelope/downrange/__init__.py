@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from envelope.downrange import problems as _problems
-from envelope.downrange.guess import neighbour_guess, simulated_guess
+from envelope.downrange.guess import neighbour_guess, neighbour_is_near, simulated_guess
 from envelope.downrange.precheck import precheck
 from envelope.downrange.settings import solver_settings
 from envelope.downrange.verify import result_from_arrays, spliced_guess, verify_result
@@ -133,6 +133,32 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     if not ok:
         return Solution(status="infeasible", reason=f"pre-check: {reason}", verification={"precheck": numbers},
                         **base)
+    first = _attempt(v, s, aero_model, float(v0), float(gamma0_deg), float(h0), objective, guess, verify, base, numbers)
+    if first.converged or not verify or not s["mesh_fallbacks"]:
+        return first
+    # multi-start over discretisations: the same problem on the fallback meshes (settings
+    # "mesh_fallbacks"); the best verified answer wins, every attempt is recorded
+    tried = [first]
+    for ends, clustering in s["mesh_fallbacks"]:
+        s_alt = dict(s, mesh_cluster_ends=ends, mesh_clustering=float(clustering), mesh_fallbacks=[])
+        tried.append(_attempt(v, s_alt, aero_model, float(v0), float(gamma0_deg), float(h0), objective, guess,
+                              verify, dict(base, settings=s), numbers))
+    conv = [t for t in tried if t.converged]
+    sign = 1.0 if objective == "max" else -1.0
+    best = max(conv, key=lambda t: sign * t.downrange_deg) if conv else first
+    summary = [{"mesh_cluster_ends": t.verification.get("mesh_cluster_ends"), "status": t.status,
+                "reason": t.reason, "downrange_deg": t.downrange_deg, "iterations": int(t.iterations),
+                "solve_seconds": float(t.solve_seconds)} for t in tried]
+    best.verification["mesh_attempts"] = summary
+    best.iterations = int(sum(t.iterations for t in tried))
+    best.solve_seconds = float(sum(t.solve_seconds for t in tried))
+    best.settings = s
+    return best
+
+
+def _attempt(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, base, numbers) -> Solution:
+    """One solve of the downrange problem on the mesh of settings ``s`` (see ``solve_downrange``)."""
+    t_start = time.perf_counter()
     # ---- NLP (cached) ------------------------------------------------------------------------------------
     builds_before = _problems.BUILD_COUNT
     prob = _problems.get_problem(v, s, aero_model)
@@ -143,7 +169,10 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     attempts = []
     res = None
     ng = neighbour_guess(prob, guess, x0) if guess is not None else None
-    for label, make in (("neighbour", lambda: ng), ("simulated descent", lambda: simulated_guess(prob, x0))):
+    order = [("neighbour", lambda: ng), ("simulated descent", lambda: simulated_guess(prob, x0))]
+    if ng is not None and not neighbour_is_near(prob, guess, x0):
+        order.reverse()  # a far neighbour is a worse start than the simulated descent (measured)
+    for label, make in order:
         g = make()
         if g is None:
             continue
@@ -159,7 +188,7 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     common = dict(iterations=iterations, solve_seconds=solve_seconds,
                   build_seconds=prob.build_seconds if built_here else 0.0, active_bounds=_active(res))
     ith = prob.state_names.index("theta")
-    numbers_out = {"precheck": numbers, "attempts": attempts}
+    numbers_out = {"precheck": numbers, "attempts": attempts, "mesh_cluster_ends": s["mesh_cluster_ends"]}
     if not res.success:
         tried = ", ".join(f"{a['guess']}: {a['status']} after {a['iterations']} iterations" for a in attempts)
         if res.status in INFEASIBLE_STATUSES:
@@ -216,6 +245,7 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
         fields = dict(downrange_deg=dr, tf=float(res.t_final), final_mass=mf, propellant_used=m0 - mf,
                       arrays=_arrays(res))
     ver.update(numbers_out)
+    ver["mesh_cluster_ends"] = s["mesh_cluster_ends"]
     ver["seconds"] = time.perf_counter() - tv
     ver["total_seconds"] = time.perf_counter() - t_start
     if ver["passed"]:
@@ -238,7 +268,5 @@ def verify_solution(solution: Solution, *, aero=None, with_bellman: bool = True)
     res = result_from_arrays(prob, solution.arrays, prob.parameters(x0, solution.objective, h_max), mesh)
     tr = None
     if with_bellman and mesh is not None and len(mesh) != prob.transcription.mesh.size:
-        from envelope.collocation import Transcription
-
-        tr = Transcription(prob.ocp, mesh=np.asarray(mesh), degree=prob.transcription.degree, ipopt_options=prob._ipopt)
+        tr = prob.make_transcription(mesh)
     return verify_result(prob, res, solution.objective, h_max, with_bellman=with_bellman, transcription=tr)

@@ -16,7 +16,12 @@ errata item 6: the straight line is x(t) = x_a + (x_f - x_a)(t - t_a)/(t_f - t_a
 
 Neighbour (continuation): the node arrays of a neighbouring solution (``Solution.arrays``),
 interpolated in normalised time; the states are shifted by (x0_new - x0_neighbour)(1 - t/tf) so
-the guess starts at the new entry state and still ends at the touchdown state.
+the guess starts at the new entry state and still ends at the touchdown state.  It is tried first
+only when the neighbour's entry is near (``neighbour_is_near``: speeds within a factor
+``NEAR_SPEED_RATIO``, flight-path angles within ``NEAR_GAMMA_DEG``, altitudes within
+``NEAR_ALTITUDE_M``); otherwise the simulated descent goes first.  Measured on the thesis grid
+(speeds 10x / 5x apart): ariane-lfbb 1000 m/s -60 deg min took 1637 IPOPT iterations (30 s) from the
+100 m/s neighbour and 309 (3.4 s) from the simulated descent; 5000 m/s -60 deg max 62 s against 21 s.
 """
 
 from __future__ import annotations
@@ -147,6 +152,33 @@ def simulated_guess(problem, x0: np.ndarray) -> Guess:
         tf = float(t_all[-1])
     states, controls = problem.ocp_guess(t_all, X_all, U_all)
     return Guess(t=t_all, states=states, controls=controls, t_final=tf)
+
+
+#: Entry states closer than this use the neighbour guess first (module docstring).
+NEAR_SPEED_RATIO = 1.5
+NEAR_GAMMA_DEG = 15.0
+NEAR_ALTITUDE_M = 5e3
+
+
+def _entry_polar(problem, x) -> tuple[float, float, float]:
+    """(V, gamma [rad], h) of a state vector in the problem's order."""
+    if problem.model == "local-horizontal":
+        return math.hypot(float(x[0]), float(x[1])), math.atan2(float(x[1]), float(x[0])), float(x[2])
+    return float(x[0]), float(x[1]), float(x[2])
+
+
+def neighbour_is_near(problem, arrays: dict, x0: np.ndarray) -> bool:
+    """Whether a neighbour's entry state (its arrays at t = 0) is near x0 (module docstring)."""
+    try:
+        xn = [float(np.asarray(arrays[n], dtype=float).reshape(-1)[0]) for n in problem.phys_state_names[:3]]
+    except (KeyError, IndexError, TypeError, ValueError):
+        return False
+    Vn, gn, hn = _entry_polar(problem, xn)
+    V0, g0, h0 = _entry_polar(problem, x0)
+    if not (Vn > 0 and V0 > 0):
+        return False
+    return (max(Vn / V0, V0 / Vn) <= NEAR_SPEED_RATIO and abs(math.degrees(gn - g0)) <= NEAR_GAMMA_DEG
+            and abs(hn - h0) <= NEAR_ALTITUDE_M)
 
 
 def neighbour_guess(problem, arrays: dict, x0: np.ndarray) -> Guess | None:

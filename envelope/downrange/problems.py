@@ -82,17 +82,34 @@ FLAP_RATE_MAX = math.radians(20.0)
 #: at the optimum the rates are mostly far below their limits.
 RATE_PENALTY = 1e-8
 
+#: States whose bounds are also imposed inside the elements (``settings["interior_points"]``): the
+#: physical limits the path check judges (forward motion u >= 0, the ground, structural mass; speed,
+#: flight-path angle); the altitude cap and the booster's speed floor are path constraints and are
+#: imposed there too.
+INTERIOR_STATES = {"local-horizontal": ("u", "h", "m"), "point-mass": ("V", "gamma", "h"),
+                   "pitch": ("V", "gamma", "h")}
+
 _LOCK = threading.Lock()
 _PROBLEMS: dict[str, "DownrangeProblem"] = {}
 #: Number of NLPs built in this process (tests read it to prove that re-solves do not rebuild).
 BUILD_COUNT = 0
 
 
-def clustered_mesh(n_elements: int, clustering: float) -> np.ndarray:
-    """Element boundaries in [0, 1]: s = (1 - c) xi + c (1 - (1 - xi)^2), xi uniform; the last element
-    is (1 - c) / N + c / N^2 wide and the first (1 + c) / N - c / N^2 (c = 0: uniform)."""
+def clustered_mesh(n_elements: int, clustering: float, ends: str = "touchdown") -> np.ndarray:
+    """Element boundaries in [0, 1], xi uniform, c = clustering (c = 0: uniform):
+
+    * ``ends="touchdown"``: s = (1 - c) xi + c (1 - (1 - xi)^2); the last element is
+      (1 - c) / N + c / N^2 wide and the first (1 + c) / N - c / N^2 (the booster's landing burn);
+    * ``ends="both"``: s = (1 - c) xi + c (1 - cos(pi xi)) / 2; both end elements are about
+      (1 - c) / N wide, the middle ones (1 - c + c pi / 2) / N (the glider: the entry transient,
+      fast at low entry speed where the path turns at g / V, and the pull-out before touchdown)."""
     xi = np.linspace(0.0, 1.0, n_elements + 1)
-    s = (1.0 - clustering) * xi + clustering * (1.0 - (1.0 - xi) ** 2)
+    if ends == "touchdown":
+        s = (1.0 - clustering) * xi + clustering * (1.0 - (1.0 - xi) ** 2)
+    elif ends == "both":
+        s = (1.0 - clustering) * xi + clustering * 0.5 * (1.0 - np.cos(np.pi * xi))
+    else:
+        raise ValueError(f"mesh ends = {ends!r}: allowed 'touchdown', 'both'")
     s[0], s[-1] = 0.0, 1.0
     return s
 
@@ -135,11 +152,11 @@ class DownrangeProblem:
                              f"flaps {settings['control_names']}")
         self.p_model = self.dynamics.params()
         self.ocp = self._ocp()
-        mesh = clustered_mesh(settings["n_elements"], settings["mesh_clustering"] if self.powered else 0.0)
+        mesh = clustered_mesh(settings["n_elements"], settings["mesh_clustering"], settings["mesh_cluster_ends"])
         ipopt = {"tol": settings["ipopt_tol"], "acceptable_tol": settings["ipopt_acceptable_tol"],
                  "max_iter": settings["max_iter"]}
         self._ipopt = ipopt
-        self.transcription = Transcription(self.ocp, mesh=mesh, degree=settings["degree"], ipopt_options=ipopt)
+        self.transcription = self.make_transcription(mesh)
         self.build_seconds = time.perf_counter() - t0
         self.n_solves = 0
         with _LOCK:
@@ -224,6 +241,14 @@ class DownrangeProblem:
             t_final_scale=float(s["t_final_scale"]),
         )
 
+    def make_transcription(self, mesh) -> Transcription:
+        """The transcription of this problem on ``mesh`` (every solve, refinement and Bellman re-solve
+        uses the same degree, IPOPT options and interior check points)."""
+        names = INTERIOR_STATES[self.model]
+        return Transcription(self.ocp, mesh=np.asarray(mesh, dtype=float), degree=self.settings["degree"],
+                             ipopt_options=self._ipopt, interior_points=int(self.settings["interior_points"]),
+                             interior_states=names)
+
     # ---- parameters ---------------------------------------------------------------------------------
     def entry_state(self, v0, gamma0, h0, theta0=0.0, m0=None, q0=0.0, alpha0=0.0) -> np.ndarray:
         """Initial state vector (model order) from the polar entry (gamma0 in rad, positive up)."""
@@ -260,7 +285,7 @@ class DownrangeProblem:
             if mesh.size - 1 > int(s["max_elements"]):
                 history[-1]["stopped"] = f"refined mesh would have {mesh.size - 1} > max_elements elements"
                 break
-            tr2 = Transcription(self.ocp, mesh=mesh, degree=tr.degree, ipopt_options=self._ipopt)
+            tr2 = self.make_transcription(mesh)
             r2 = self.solve(params, res, tr2, warm_duals=True)
             if not r2.success:  # the transferred multipliers misled IPOPT: primal start only
                 it = r2.iterations

@@ -16,7 +16,7 @@ from envelope.atmosphere import DEFAULT_ATMOSPHERE
 from envelope.planet import EARTH
 
 #: Version of the downrange formulation (bump when a change alters results).
-DOWNRANGE_VERSION = "1"
+DOWNRANGE_VERSION = "2"
 
 #: Dynamics model per vehicle kind (ocp-notes: local-horizontal components for the vertical lander).
 MODEL_POWERED = "local-horizontal"
@@ -26,14 +26,26 @@ ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
 
 #: Defaults (SI, radians unless named _deg).  Sources / reasons beside each entry.
 DEFAULTS = {
-    # transcription: LGR, degree 3, elements clustered toward touchdown (the landing burn is the fast
-    # part of a booster flight); mesh = (1 - c) xi + c (1 - (1 - xi)^2), end elements (1 - c) / N wide.
+    # transcription: LGR, degree 3, elements clustered toward touchdown (booster: the landing burn is
+    # the fast part) or both ends (glider); see problems.clustered_mesh.
     "n_elements": 60,
     "degree": 3,
     "mesh_clustering": 0.6,
+    # where the mesh is clustered (problems.clustered_mesh): None -> "touchdown" for the booster, "both"
+    # for the glider
+    "mesh_cluster_ends": None,
+    # multi-start over discretisations: when the first mesh gives no verified answer, the same problem
+    # is solved on each of these [ends, clustering] meshes and the best verified answer is kept (the
+    # downrange problems have nearby local optima and mesh-sensitive singular arcs: measured on the
+    # thesis grid, each mesh alone leaves a different few cases unverified).  None -> the glider
+    # tries a uniform mesh, the booster one clustered at both ends.
+    "mesh_fallbacks": None,
     # mesh refinement after the first solve (envelope.collocation.refinement: residual error per
     # element in scaled state units; elements above refine_tol are split, new NLP warm-started)
     "refine_tol": 1e-3,
+    # state bounds and path constraints also imposed at this many points inside each element
+    # (collocation.Transcription interior_points; problems.INTERIOR_STATES): 0 = at the nodes only
+    "interior_points": 2,
     "refine_rounds": 2,
     "max_elements": 240,
     # environment (errata items 2, 3, 7): the project's default atmosphere, thesis planet radius, IERS mu
@@ -120,6 +132,16 @@ def solver_settings(vehicle, **overrides) -> dict:
         raise ValueError(f"n_elements = {n!r}: must be an integer in [2, 400]")
     if not (isinstance(d, int) and 1 <= d <= 8):
         raise ValueError(f"degree = {d!r}: must be an integer in [1, 8]")
+    if s["mesh_cluster_ends"] is None:
+        s["mesh_cluster_ends"] = "touchdown" if powered else "both"
+    if s["mesh_fallbacks"] is None:
+        s["mesh_fallbacks"] = [["both", 0.6]] if powered else [["touchdown", 0.0]]
+    s["mesh_fallbacks"] = [[str(e), float(c)] for e, c in s["mesh_fallbacks"]]
+    for e, c in s["mesh_fallbacks"]:
+        if e not in ("touchdown", "both") or not 0.0 <= c < 1.0:
+            raise ValueError(f"mesh_fallbacks entry {[e, c]!r}: ends 'touchdown' or 'both', clustering in [0, 1)")
+    if s["mesh_cluster_ends"] not in ("touchdown", "both"):
+        raise ValueError(f"mesh_cluster_ends = {s['mesh_cluster_ends']!r}: allowed 'touchdown', 'both'")
     if not (0.0 <= float(s["mesh_clustering"]) < 1.0):
         raise ValueError(f"mesh_clustering = {s['mesh_clustering']!r}: must be in [0, 1)")
     lo, hi = s["t_final_bounds"]

@@ -15,9 +15,11 @@
    altitude errors 3-113 m after 220-1300 s of open-loop flight.  An open-loop
    replay of a landing burn amplifies the collocation error (the vertical channel is unstable: a
    thrust-to-weight above 1 against gravity); these tolerances say how close the replay must come.
-2. Bellman (thesis 9.2): the same NLP (no rebuild), re-solved from the optimal state at
-   ``bellman_fraction`` (1/3) of the flight with the same objective and altitude cap, must give the
-   same remaining downrange within ``bellman_downrange_rtol`` (1 %, or the same absolute tolerance).
+2. Bellman (thesis 9.2): the problem re-solved from the optimal state at the element boundary
+   nearest ``bellman_fraction`` (1/3) of the flight, with the same objective and altitude cap, on the
+   same elements for the remaining flight (the mesh restricted to [t1, tf]; tf free again), started
+   from the original tail, must give the same remaining downrange within ``bellman_downrange_rtol``
+   (1 %, or the same absolute tolerance).
    A failure means that the original solution is not optimal (the re-solve found a better tail) or
    that the re-solve stopped in another local optimum; both are reported, never hidden.
 3. Path: the state polynomials on a dense re-sampling (20 points per element) keep
@@ -186,20 +188,37 @@ def path_checks(problem, res: OCPResult, h_max: float) -> dict:
 
 
 def bellman(problem, res: OCPResult, objective: str, h_max: float, transcription=None, keep=None) -> dict:
+    """Re-solve from the optimal state at the element boundary nearest ``bellman_fraction`` of the
+    flight, on the same discretisation of the remaining flight (the original mesh restricted to
+    [t1, tf]), starting from the original tail; compare the remaining downrange (module docstring).
+    Re-solving on the *same* elements makes the check one of optimality: a re-solve on another mesh
+    would also measure the discretisation error, which the feasibility replay judges already."""
     s = problem.settings
     R = problem.planet.radius
-    frac = float(s["bellman_fraction"])
-    t1 = frac * res.t_final
-    x1 = res.states_at(np.array([t1]))[:, 0]
+    tr = transcription or problem.transcription
+    mesh, d = np.asarray(tr.mesh, dtype=float), tr.degree
+    k = int(np.clip(np.argmin(np.abs(mesh - float(s["bellman_fraction"]))), 1, mesh.size - 2))
+    j = k * d  # state node at the element boundary
+    t1 = float(res.t[j])
+    x1 = np.array(res.x[:, j], dtype=float)
     for i, spec in enumerate(problem.ocp.states):
         x1[i] = min(max(x1[i], spec.lower), spec.upper)
     ih = problem.state_names.index("h")
     x1[ih] = min(x1[ih], h_max)
     ith = problem.state_names.index("theta")
-    tt = np.linspace(t1, res.t_final, 200)
-    guess = Guess(t=tt - t1, states=dict(zip(problem.state_names, res.states_at(tt))),
-                  controls=dict(zip(problem.control_names, res.controls_at(tt))), t_final=res.t_final - t1)
-    r2 = problem.solve(problem.parameters(x1[:problem.n_phys], objective, h_max), guess, transcription)
+    sub = problem.make_transcription((mesh[k:] - mesh[k]) / (1.0 - mesh[k]))
+    params = problem.parameters(x1[:problem.n_phys], objective, h_max)
+    r2 = None
+    if res.z.size:  # primal-dual start from the tail (Transcription.tail_start)
+        r2 = sub.solve(params, start=sub.tail_start(res, k, params))
+    if r2 is None or not r2.success:  # no NLP vectors (a stored solution), or the warm start failed
+        tt = res.t[j:] - t1
+        U = np.hstack([res.u[:, j - 1:j], res.u[:, j:]])  # controls at the tail's nodes (node 0 unused)
+        guess = Guess(t=tt, states=dict(zip(problem.state_names, res.x[:, j:])),
+                      controls=dict(zip(problem.control_names, U)), t_final=float(tt[-1]))
+        it = 0 if r2 is None else r2.iterations
+        r2 = problem.solve(params, guess, sub)
+        r2.iterations += it
     if keep is not None:
         keep.append(r2)
     rem_opt = (res.x[ith, -1] - x1[ith]) * R
@@ -207,7 +226,8 @@ def bellman(problem, res: OCPResult, objective: str, h_max: float, transcription
     err = abs(rem_new - rem_opt)
     rel = err / max(abs(rem_opt), 1.0)
     ok = err <= max(float(s["bellman_downrange_rtol"]) * abs(rem_opt), float(s["downrange_abs_tol_m"]))
-    return {"t1": float(t1), "status": r2.status, "iterations": int(r2.iterations), "solve_seconds": float(r2.solve_seconds),
+    return {"t1": float(t1), "fraction": float(mesh[k]), "n_elements": int(sub.n_elements), "status": r2.status,
+            "iterations": int(r2.iterations), "solve_seconds": float(r2.solve_seconds),
             "remaining_downrange_opt_m": float(rem_opt), "remaining_downrange_resolve_m": float(rem_new),
             "downrange_rel_error": float(rel), "downrange_abs_error_m": float(err),
             "tolerance": {"rtol": s["bellman_downrange_rtol"], "abs_m": s["downrange_abs_tol_m"]},
