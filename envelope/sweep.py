@@ -52,11 +52,34 @@ def _validate(name: str, values: list[float], lo: float, hi: float, unit: str) -
             raise ValueError(f"{name} = {v:g} {unit} is outside the allowed range [{lo:g}, {hi:g}] {unit}")
 
 
+#: Prefix of a vehicle reference that carries the validated vehicle itself (JSON), not a name or path.
+_JSON_REF = "json:"
+
+
+def vehicle_reference(vehicle, v) -> str:
+    """What workers receive to rebuild the vehicle: the name or path the user gave, or, for a Vehicle
+    object, its validated JSON (a modified copy of a built-in keeps the built-in's name; sending the
+    name would solve the original vehicle)."""
+    if isinstance(vehicle, (str, Path)):
+        return str(vehicle)
+    return _JSON_REF + v.model_dump_json()
+
+
+def load_reference(ref: str):
+    """The vehicle of a ``vehicle_reference`` (in a worker)."""
+    import aerokit
+    from aerokit.vehicle import Vehicle
+
+    if ref.startswith(_JSON_REF):
+        return Vehicle.model_validate_json(ref[len(_JSON_REF):])
+    return aerokit.load_vehicle(ref)
+
+
 def _run_task(task: Task, guess: dict | None, settings: dict) -> Solution:
     """Executed in a worker: solve one entry state (the worker caches the built NLP per vehicle)."""
     from envelope.downrange import solve_downrange
 
-    return solve_downrange(task.vehicle, task.v0, task.gamma0_deg, task.h0, task.objective,
+    return solve_downrange(load_reference(task.vehicle), task.v0, task.gamma0_deg, task.h0, task.objective,
                            guess=guess, settings=settings)
 
 
@@ -158,7 +181,8 @@ def generate(
 ):
     """Sweep entry states; return an :class:`envelope.envelope.Envelope`.
 
-    ``vehicle``: built-in name, TOML path or Vehicle (workers receive its name or path).
+    ``vehicle``: built-in name, TOML path or Vehicle (workers receive the name or path, or the Vehicle's
+    validated JSON: ``vehicle_reference``).
     ``store``: SQLite file (default: a temporary file beside ``out_dir`` or in the working folder).
     ``workers``: local processes (default: all cores); ignored for Dask.
     ``out_dir``: when given, the envelope figures and report are written there.
@@ -168,7 +192,7 @@ def generate(
     from envelope.envelope import Envelope
 
     v = aerokit.load_vehicle(vehicle)
-    vehicle_ref = str(vehicle) if isinstance(vehicle, (str, Path)) else v.name  # workers load it themselves
+    vehicle_ref = vehicle_reference(vehicle, v)
     v0s, gammas, h0s = _as_list(v0), _as_list(gamma0_deg), _as_list(h0)
     _validate("v0", v0s, 1.0, 7900.0, "m/s")
     _validate("gamma0_deg", gammas, -90.0, 90.0, "deg")

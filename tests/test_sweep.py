@@ -117,3 +117,21 @@ def test_dask_executor_gives_the_local_results(booster_envelope, tmp_path):
         local = booster_envelope.lookup(s.v0, s.gamma0_deg, s.h0, s.objective)
         assert s.status == local.status == "converged"
         assert s.downrange_km == pytest.approx(local.downrange_km, rel=1e-6)
+
+
+def test_workers_receive_a_modified_vehicle_itself_not_its_name():
+    """Regression: a Vehicle object used to reach the workers as its name, so a modified copy of a
+    built-in (same name) was silently solved as the built-in.  Now the workers rebuild it from its
+    validated JSON, with the same hash; names and paths still travel as given."""
+    import aerokit
+    from envelope.sweep import load_reference, vehicle_reference
+
+    base = aerokit.load_vehicle("shuttle")
+    m = base.mass.model_dump()
+    m["structural_mass"] *= 1.2
+    m["mass"] = m["structural_mass"] + m["propellant_mass"]
+    heavy = type(base).model_validate(dict(base.model_dump(), mass=m))
+    assert heavy.name == base.name and heavy.hash != base.hash
+    ref = vehicle_reference(heavy, heavy)
+    assert ref != "shuttle" and load_reference(ref).hash == heavy.hash
+    assert vehicle_reference("shuttle", base) == "shuttle" and load_reference("shuttle").hash == base.hash

@@ -256,10 +256,15 @@ def _attempt(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, bas
                     verification=ver, **fields, **common, **base)
 
 
-def verify_solution(solution: Solution, *, aero=None, with_bellman: bool = True) -> dict:
+def verify_solution(solution: Solution, *, aero=None, with_bellman: bool = True, vehicle=None) -> dict:
     """Re-run the verification of a stored ``Solution`` from its node arrays (e.g. to audit a store, or
-    to show that a corrupted solution fails).  Returns the verification dict (``passed``: bool)."""
-    v = _vehicle(solution.vehicle)
+    to show that a corrupted solution fails).  ``vehicle``: the Vehicle (or name / path) it was solved
+    for, when that is not the built-in or file named ``solution.vehicle``; a vehicle whose hash differs
+    from ``solution.vehicle_hash`` is refused.  Returns the verification dict (``passed``: bool)."""
+    v = _vehicle(solution.vehicle if vehicle is None else vehicle)
+    if solution.vehicle_hash and v.hash != solution.vehicle_hash:
+        raise ValueError(f"verify_solution: vehicle {v.name!r} has hash {v.hash[:12]}, the solution was solved for "
+                         f"{solution.vehicle_hash[:12]}; pass the vehicle it was solved for (vehicle=...)")
     s = solver_settings(v, **solution.settings)
     prob = _problems.get_problem(v, s, aero if aero is not None else aero_for(v, s))
     x0 = prob.entry_state(solution.v0, math.radians(solution.gamma0_deg), solution.h0)
