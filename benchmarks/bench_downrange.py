@@ -7,17 +7,23 @@ For each vehicle: every (v0, gamma0, objective) at h0 = 80 km, solved in continu
 gamma0 and objective, increasing v0, each solve warm-started from the previous converged one, as
 ``envelope.sweep`` does).  Prints per case the status, reason, downrange, iterations and times; per
 vehicle the counts converged / verified / infeasible / failed, the median and maximum solve time
-(IPOPT seconds of the main solve, build excluded), and our min / max downrange [deg] beside the
+(IPOPT seconds of all solves of a case: first solve, mesh refinement, Bellman repair and fallback
+meshes; NLP build and verification excluded), and our min / max downrange [deg] beside the
 thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg).
 
-Measured 2026-12-12 (commit 17f42e3 + the gamma-wrap fix; 2 cores shared with other jobs, so the
-times are upper bounds):
-  ariane-lfbb  32 cases: converged+verified 29, infeasible 0, failed 3 (verification: Bellman for
-               1000 m/s 0 deg min and 5000 m/s -30 deg max, path for 5000 m/s -60 deg max);
-               solve median 37.5 s, max 215 s (median 584 IPOPT iterations incl. mesh refinement).
-  shuttle      32 cases (point-mass): converged+verified 24, failed 8 (all min-downrange; Bellman 5,
-               path 2, feasibility+path 1); solve median 17.8 s, max 184 s.  Every max case verified.
+Measured 2026-12-12 (commit f031a19; both vehicles in one process, a second benchmark process on the
+other core, so times are upper bounds):
+  ariane-lfbb  32 cases: converged+verified 31, infeasible 0, failed 1 (5000 m/s -60 deg max: path check;
+               h reaches its lower bound 10 s before touchdown); solve median 9.15 s, max 53 s.
+  shuttle      32 cases (point-mass): converged+verified 32; solve median 4.05 s, max 52 s
+               (thesis: 0 of 32 converged).
   ariane-lfbb-thesis: every case infeasible by the thrust/weight pre-check (0.401), no IPOPT call.
+  History (same grid): first session 29/32 and 24/32 verified, medians 37.5 s / 17.8 s; the
+  look-up-aware SX derivatives (envelope.collocation.lookups) cut the cost per IPOPT iteration 3x;
+  interior check points, the Bellman re-solve on the same elements and the mesh fallbacks fixed the
+  verification failures.  Most of the remaining time is mesh refinement (two rounds, each a few hundred
+  iterations on 85-180 elements): e.g. ariane-lfbb 100 m/s -30 deg max, first solve 215 iterations
+  (2.5 s), refinement 560 iterations (16 s).
 """
 
 from __future__ import annotations

@@ -58,6 +58,8 @@ class Envelope:
     store: Path | None = None
     wall_seconds: float = 0.0
     workers: int | None = None
+    #: solves done by the run that produced this Envelope (the rest came from the store); None: unknown
+    solved_now: int | None = None
     _grid: dict = field(default_factory=dict, repr=False)
 
     # ------------------------------------------------------------------ table
@@ -163,12 +165,15 @@ class Envelope:
     # ------------------------------------------------------------------ outputs
     def summary_markdown(self) -> str:
         c = self.counts()
+        run = f"wall {self.wall_seconds:.1f} s" + (f" on {self.workers} worker(s)" if self.workers else "")
+        if self.solved_now is not None:
+            run += f" for the {self.solved_now} solves of this run ({len(self.solutions) - self.solved_now} from the store)"
         lines = [f"Solves: {len(self.solutions)} -- converged {c['converged']} (verified {c['verified']}), "
-                 f"infeasible {c['infeasible']}, failed {c['failed']}; wall {self.wall_seconds:.1f} s"
-                 + (f" on {self.workers} worker(s)" if self.workers else "") + "\n"]
+                 f"infeasible {c['infeasible']}, failed {c['failed']}; {run}\n"]
         solve_times = [s.solve_seconds for s in self.solutions if s.status != "infeasible" or s.iterations]
         if solve_times:
-            lines.append(f"Median solve {np.median(solve_times):.2f} s, max {np.max(solve_times):.2f} s\n")
+            lines.append(f"Median solve {np.median(solve_times):.2f} s, max {np.max(solve_times):.2f} s, sum "
+                         f"{np.sum(solve_times):.0f} s (IPOPT time of every solve of a case, as recorded in the store)\n")
         lines.append("| h0 km | gamma0 deg | v0 m/s | min km | max km | min tf s | max tf s | status (min/max) |")
         lines.append("|---|---|---|---|---|---|---|---|")
         keys = sorted({(s.h0, s.gamma0_deg, s.v0) for s in self.solutions}, key=lambda k: (k[0], -k[1], k[2]))

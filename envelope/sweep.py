@@ -284,7 +284,8 @@ def generate(
     sols = [s for s in (db.get(k) for k in all_keys) if s is not None]
     db.close()
     env = Envelope(vehicle=v.name, solutions=sols, store=store_path, wall_seconds=wall,
-                   workers=(workers or os.cpu_count() or 1) if executor in (None, "local") else None)
+                   workers=(workers or os.cpu_count() or 1) if executor in (None, "local") else None,
+                   solved_now=len(todo))
     if out_dir is not None:
         env.write_outputs(Path(out_dir))
     return env
