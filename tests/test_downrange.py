@@ -230,3 +230,15 @@ def test_mesh_fallbacks_keep_the_best_verified_attempt(monkeypatch):
     assert sol.iterations == 300 and sol.solve_seconds == 6.0
     assert [a["status"] for a in sol.verification["mesh_attempts"]] == ["failed", "converged", "converged"]
     assert sol.settings["mesh_cluster_ends"] == "both"  # the requested settings, as the store keys them
+
+
+def test_refine_on_failure_skips_refinement_when_the_first_mesh_verifies():
+    """settings refine="on-failure": a glider maximum that verifies on its first mesh is not refined,
+    and its collocation residual is still recorded; a bad value is refused by name."""
+    s = solve_downrange("shuttle", 1000.0, -60.0, 80e3, "min", settings={"refine": "on-failure"})
+    ref = s.verification["refinement"]  # measured: verified on the 60-element mesh, residual 0.067
+    assert s.converged, s.reason
+    assert len(ref) == 1 and ref[0]["refined"] is False and ref[0]["n_elements"] == 60
+    assert 0.0 < ref[0]["max_error"] < 1.0 and len(s.verification["mesh"]) == 61
+    with pytest.raises(ValueError, match="refine"):
+        solver_settings("shuttle", refine="sometimes")

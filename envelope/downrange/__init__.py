@@ -196,54 +196,84 @@ def _attempt(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, bas
                             verification=numbers_out, **common, **base)
         return Solution(status="failed", reason=f"IPOPT did not converge ({tried})", verification=numbers_out,
                         **common, **base)
-    res, tr_final, refinement = prob.refine(params, res)
+    m0 = float(x0[prob.state_names.index("m")]) if "m" in prob.state_names else float(v.mass.mass)
+    refinement: list = []
+    work = {"iterations": iterations, "solve_seconds": solve_seconds}
+
+    def refine(r):
+        r2, tr2, hist = prob.refine(params, r)
+        refinement.extend(hist)
+        for h in hist:
+            work["iterations"] += int(h.get("iterations", 0))
+            work["solve_seconds"] += float(h.get("solve_seconds", 0.0))
+        return r2, tr2
+
+    def outcome(r):
+        """Solution fields of result r."""
+        mf = float(r.final("m")) if "m" in prob.state_names else float(v.mass.mass)
+        return dict(downrange_deg=math.degrees(r.x[ith, -1] - r.x[ith, 0]), tf=float(r.t_final), final_mass=mf,
+                    propellant_used=m0 - mf, arrays=_arrays(r))
+
+    def verify_and_repair(r, tr):
+        """Verification of r; when Bellman's re-solve finds a better tail, the whole problem re-solved
+        from the head joined to that tail and verified again (``bellman_repairs`` times at most)."""
+        keep: list = []
+        ver = verify_result(prob, r, objective, h_max, transcription=tr, keep=keep)
+        repairs = []
+        for _ in range(int(s["bellman_repairs"])):
+            b = ver.get("bellman") or {}
+            if ver["passed"] or b.get("passed", True) or not keep or not keep[-1].success:
+                break
+            gain = b["remaining_downrange_resolve_m"] - b["remaining_downrange_opt_m"]
+            if (gain if objective == "max" else -gain) <= 0.0:
+                break  # the re-solve found a worse tail: another local optimum, not an improvement
+            r3 = prob.solve(params, spliced_guess(r, keep[-1], b["t1"]), tr)
+            dr_new = (r3.x[ith, -1] - r3.x[ith, 0]) if r3.success else None
+            dr_old = r.x[ith, -1] - r.x[ith, 0]
+            repairs.append({"status": r3.status, "iterations": int(r3.iterations),
+                            "solve_seconds": float(r3.solve_seconds), "downrange_before_deg": math.degrees(dr_old),
+                            "downrange_after_deg": None if dr_new is None else math.degrees(dr_new)})
+            work["iterations"] += int(r3.iterations)
+            work["solve_seconds"] += float(r3.solve_seconds)
+            if dr_new is None or not ((dr_new > dr_old) if objective == "max" else (dr_new < dr_old)):
+                break
+            r, keep = r3, []
+            ver = verify_result(prob, r, objective, h_max, transcription=tr, keep=keep)
+        if repairs:
+            ver["bellman_repairs"] = repairs
+        return r, ver
+
+    # mesh refinement (settings "refine"): "always" (default) before verifying; "on-failure" only when
+    # the solution on the first mesh fails its verification -- the re-propagation is the accuracy
+    # contract (1 % of the downrange, landing tolerances); the collocation residual is recorded
+    mode = s["refine"]
+    tr_final = prob.transcription
+    if mode == "always":
+        res, tr_final = refine(res)
+    if not verify:
+        numbers_out["refinement"] = refinement
+        numbers_out["mesh"] = [float(x) for x in res.mesh]
+        common.update(iterations=work["iterations"], solve_seconds=work["solve_seconds"], active_bounds=_active(res))
+        return Solution(status="failed", reason="IPOPT converged; not verified (verify=False)",
+                        verification=numbers_out, **outcome(res), **common, **base)
+    tv = time.perf_counter()
+    res, ver = verify_and_repair(res, tr_final)
+    if not ver["passed"] and mode == "on-failure":
+        res_r, tr_r = refine(res)
+        if tr_r is not tr_final:  # a refined mesh was solved: verify that one instead
+            first_failed = [k for k in ("feasibility", "bellman", "path") if k in ver and not ver[k]["passed"]]
+            res, tr_final = res_r, tr_r
+            res, ver = verify_and_repair(res, tr_final)
+            ver["refined_after_failed"] = first_failed
+    if not refinement:
+        from envelope.collocation import collocation_error
+
+        refinement.append({"n_elements": int(tr_final.n_elements),
+                           "max_error": float(collocation_error(tr_final, res).max()), "refined": False})
     numbers_out["refinement"] = refinement
     numbers_out["mesh"] = [float(x) for x in res.mesh]
-    for h in refinement:
-        iterations += int(h.get("iterations", 0))
-        solve_seconds += float(h.get("solve_seconds", 0.0))
-    common.update(iterations=iterations, solve_seconds=solve_seconds, active_bounds=_active(res))
-    dr = math.degrees(res.x[ith, -1] - res.x[ith, 0])
-    mf = float(res.final("m")) if "m" in prob.state_names else float(v.mass.mass)
-    m0 = float(x0[prob.state_names.index("m")]) if "m" in prob.state_names else float(v.mass.mass)
-    fields = dict(downrange_deg=dr, tf=float(res.t_final), final_mass=mf, propellant_used=m0 - mf,
-                  arrays=_arrays(res))
-    if not verify:
-        return Solution(status="failed", reason="IPOPT converged; not verified (verify=False)",
-                        verification=numbers_out, **fields, **common, **base)
-    tv = time.perf_counter()
-    keep = []
-    ver = verify_result(prob, res, objective, h_max, transcription=tr_final, keep=keep)
-    repairs = []
-    for _ in range(int(s["bellman_repairs"])):
-        b = ver.get("bellman") or {}
-        if ver["passed"] or b.get("passed", True) or not keep or not keep[-1].success:
-            break
-        gain = b["remaining_downrange_resolve_m"] - b["remaining_downrange_opt_m"]
-        if (gain if objective == "max" else -gain) <= 0.0:
-            break  # the re-solve found a worse tail: another local optimum, not an improvement
-        r3 = prob.solve(params, spliced_guess(res, keep[-1], b["t1"]), tr_final)
-        dr_new = (r3.x[ith, -1] - r3.x[ith, 0]) if r3.success else None
-        dr_old = res.x[ith, -1] - res.x[ith, 0]
-        rec = {"status": r3.status, "iterations": int(r3.iterations), "solve_seconds": float(r3.solve_seconds),
-               "downrange_before_deg": math.degrees(dr_old),
-               "downrange_after_deg": None if dr_new is None else math.degrees(dr_new)}
-        repairs.append(rec)
-        iterations += int(r3.iterations)
-        solve_seconds += float(r3.solve_seconds)
-        better = dr_new is not None and ((dr_new > dr_old) if objective == "max" else (dr_new < dr_old))
-        if not better:
-            break
-        res = r3
-        keep = []
-        ver = verify_result(prob, res, objective, h_max, transcription=tr_final, keep=keep)
-    if repairs:
-        numbers_out["bellman_repairs"] = repairs
-        common.update(iterations=iterations, solve_seconds=solve_seconds, active_bounds=_active(res))
-        dr = math.degrees(res.x[ith, -1] - res.x[ith, 0])
-        mf = float(res.final("m")) if "m" in prob.state_names else float(v.mass.mass)
-        fields = dict(downrange_deg=dr, tf=float(res.t_final), final_mass=mf, propellant_used=m0 - mf,
-                      arrays=_arrays(res))
+    common.update(iterations=work["iterations"], solve_seconds=work["solve_seconds"], active_bounds=_active(res))
+    fields = outcome(res)
     ver.update(numbers_out)
     ver["mesh_cluster_ends"] = s["mesh_cluster_ends"]
     ver["seconds"] = time.perf_counter() - tv

@@ -42,6 +42,11 @@ DEFAULTS = {
     "mesh_fallbacks": None,
     # mesh refinement after the first solve (envelope.collocation.refinement: residual error per
     # element in scaled state units; elements above refine_tol are split, new NLP warm-started)
+    # "always": refine before verifying; "on-failure": only when the first mesh's solution fails its
+    # verification (the replay is the accuracy contract); "never".  Measured on the thesis grid, most
+    # first-mesh (60-element) solutions fail their replay (the booster's open-loop replay diverges), so
+    # "on-failure" mostly adds a verification pass; it pays off for sweeps of easy (glider) cases.
+    "refine": "always",
     "refine_tol": 1e-3,
     # state bounds and path constraints also imposed at this many points inside each element
     # (collocation.Transcription interior_points; problems.INTERIOR_STATES): 0 = at the nodes only
@@ -134,6 +139,8 @@ def solver_settings(vehicle, **overrides) -> dict:
         raise ValueError(f"degree = {d!r}: must be an integer in [1, 8]")
     if s["mesh_cluster_ends"] is None:
         s["mesh_cluster_ends"] = "touchdown" if powered else "both"
+    if s["refine"] not in ("on-failure", "always", "never"):
+        raise ValueError(f"refine = {s['refine']!r}: allowed 'on-failure', 'always', 'never'")
     if s["mesh_fallbacks"] is None:
         s["mesh_fallbacks"] = [["both", 0.6]] if powered else [["touchdown", 0.0]]
     s["mesh_fallbacks"] = [[str(e), float(c)] for e, c in s["mesh_fallbacks"]]
