@@ -282,6 +282,14 @@ class _Forces:
         return ca.sqrt(fx * fx + fz * fz) / (m * G0)
 
 
+def _mass_and_controls(x, u, p, powered):
+    """(m, mdot, attitude control, flap deflections) of a model whose states end with m (index 4) when
+    powered and whose controls are ([mdot,] attitude, flaps...)."""
+    k = 1 if powered else 0
+    m = x[4] if powered else p[PARAM_NAMES.index("mass")]
+    return m, (u[0] if powered else None), u[k], u[k + 1:]
+
+
 def _resolve(vehicle, aero, atmosphere, planet, powered, thrust_pressure):
     planet = EARTH if planet is None else planet
     atmosphere = get_atmosphere(atmosphere)
@@ -338,11 +346,7 @@ def point_mass(vehicle, aero=None, atmosphere=None, planet=None, powered=None,
 
     def equations(x, u, p):
         V, gamma, h = x[0], x[1], x[2]
-        m = x[4] if powered else p[PARAM_NAMES.index("mass")]
-        k = 1 if powered else 0
-        mdot = u[0] if powered else None
-        alpha = u[k]
-        delta = u[k + 1:]
+        m, mdot, alpha, delta = _mass_and_controls(x, u, p, powered)
         F = _Forces(p, h, V, alpha, delta, mdot, aero, atmosphere, thrust_pressure)
         dV = (F.thrust * ca.cos(alpha) - F.drag) / m - F.g * ca.sin(gamma)
         dgamma = (F.lift + F.thrust * ca.sin(alpha)) / (m * V) - (F.g / V - V / F.r) * ca.cos(gamma)
@@ -408,11 +412,7 @@ def local_horizontal(vehicle, aero=None, atmosphere=None, planet=None, powered=N
 
     def equations(x, u, p):
         uh, w, h = x[0], x[1], x[2]
-        m = x[4] if powered else p[PARAM_NAMES.index("mass")]
-        k = 1 if powered else 0
-        mdot = u[0] if powered else None
-        Theta = u[k]
-        delta = u[k + 1:]
+        m, mdot, Theta, delta = _mass_and_controls(x, u, p, powered)
         V = ca.sqrt(uh * uh + w * w)
         gamma = ca.atan2(w, uh)
         alpha = Theta - gamma
