@@ -16,7 +16,7 @@ import pytest
 import aerokit
 from envelope.aero_analytic import LinearCoefficients
 from envelope.collocation import Transcription
-from envelope.downrange import problems, solve_downrange, solver_settings, table_hash_for, verify_solution
+from envelope.downrange import problem_for, problems, solve_downrange, solver_settings, table_hash_for, verify_solution
 from envelope.downrange.precheck import booster_thrust_to_weight
 from envelope.dynamics import G0, local_horizontal, pitch_point_mass, point_mass
 from envelope.atmosphere import get_atmosphere
@@ -180,6 +180,31 @@ def test_verification_detects_corrupted_controls(glider_max):
     assert not ver["passed"] and not ver["feasibility"]["passed"]
     good = verify_solution(s, with_bellman=False)
     assert good["passed"]
+
+
+def test_path_check_judges_the_ground_strictly_and_the_no_skip_cap_by_its_own_tolerance(glider_max):
+    """The ground (h >= -5 m) and the modelling cap (h <= h0 + margin + 100 m) have separate
+    tolerances: a profile 50 m above the cap passes, 150 m fails; 10 m below the ground fails."""
+    from envelope.downrange.verify import path_checks, result_from_arrays
+
+    s = glider_max
+    prob = problem_for("shuttle", s.settings)
+    h_max = s.h0 + s.settings["altitude_margin"]
+    x0 = prob.entry_state(s.v0, math.radians(s.gamma0_deg), s.h0)
+
+    def check(dh_top=None, dh_ground=None):
+        arr = {k: v.copy() for k, v in s.arrays.items()}
+        if dh_top is not None:  # the whole altitude profile shifted: its top dh_top above the cap
+            arr["h"] = arr["h"] + (h_max + dh_top - arr["h"].max())
+        if dh_ground is not None:  # ... or its bottom dh_ground below the ground
+            arr["h"] = arr["h"] - dh_ground
+        res = result_from_arrays(prob, arr, prob.parameters(x0, s.objective, h_max), s.verification["mesh"])
+        return path_checks(prob, res, h_max)
+
+    assert check()["passed"]
+    assert check(dh_top=50.0)["passed"]
+    assert not check(dh_top=150.0)["passed"]
+    assert not check(dh_ground=10.0)["passed"]
 
 
 def test_glider_pitch_model_is_selectable_and_solves_one_case():

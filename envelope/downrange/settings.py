@@ -87,6 +87,7 @@ DEFAULTS = {
     "landing_altitude_tol": 150.0,
     "landing_speed_tol": 5.0,
     "path_altitude_tol": 5.0,
+    "path_cap_tol": 100.0,  # above h_max = h0 + altitude_margin (verify.py: a modelling bound, not the ground)
     "control_bound_rtol": 0.05,
 }
 
