@@ -13,8 +13,9 @@ thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg
 
 Measured 2026-12-12 (commit f031a19; both vehicles in one process, a second benchmark process on the
 other core, so times are upper bounds):
-  ariane-lfbb  32 cases: converged+verified 31, infeasible 0, failed 1 (5000 m/s -60 deg max: path check;
-               h reaches its lower bound 10 s before touchdown); solve median 9.15 s, max 53 s.
+  ariane-lfbb  32 cases: converged+verified 31, infeasible 0, failed 1 (5000 m/s -60 deg max: path check,
+               13 m above the no-skip cap between nodes; verified since the cap has its own 100 m
+               tolerance: bench_envelope then gives 32/32); solve median 9.15 s, max 53 s.
   shuttle      32 cases (point-mass): converged+verified 32; solve median 4.05 s, max 52 s
                (thesis: 0 of 32 converged).
   ariane-lfbb-thesis: every case infeasible by the thrust/weight pre-check (0.401), no IPOPT call.
