@@ -371,3 +371,19 @@ def test_interior_points_keep_a_state_bound_between_the_nodes():
     assert over[0] > 3e-4 and over[2] < 0.05 * over[0]  # measured 6.0e-4 -> 2.5e-6
     with pytest.raises(ValueError, match="at most the degree"):
         Transcription(bryson_denham(l), n_elements=4, degree=3, interior_points=4)
+
+
+def test_multiplier_transfer_round_trips_on_the_same_mesh_and_warm_starts_a_refined_one():
+    """transfer_multipliers divides by the quadrature weights and multiplies by the new ones: onto an
+    identical mesh it must give back IPOPT's multipliers exactly; onto a split mesh the primal-dual
+    start must still converge to the same optimum (Bryson-Denham, J = 4 / (9 l))."""
+    ocp = bryson_denham(1.0 / 9.0)
+    tr = Transcription(ocp, n_elements=6, degree=3)
+    res = tr.solve()
+    same = Transcription(ocp, mesh=tr.mesh.copy(), degree=3)
+    lam_x, lam_g = same.transfer_multipliers(res)
+    assert np.allclose(lam_x, res.lam_x, rtol=1e-12, atol=1e-14)
+    assert np.allclose(lam_g, res.lam_g, rtol=1e-12, atol=1e-14)
+    fine = Transcription(ocp, mesh=np.unique(np.concatenate([tr.mesh, 0.5 * (tr.mesh[1:] + tr.mesh[:-1])])), degree=3)
+    warm = fine.solve(None, res, warm_duals=True)
+    assert warm.success and warm.objective == pytest.approx(4.0 / (9.0 * (1.0 / 9.0)), rel=1e-2)
