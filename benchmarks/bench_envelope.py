@@ -3,8 +3,8 @@ workers (scaling ratio), median solve time, converged/verified counts.
 
 Target (issue 7): under 5 minutes on a 2-core machine.  Measured 2026-12-12 (fresh stores, nothing else
 running): 2 workers 514 s (ariane-lfbb 288 s, shuttle 226 s), median solve 5.6 s, 64/64 converged and
-verified; 1 worker: see the closing note of the session (987 s measured with another benchmark on the
-second core).  Each configuration uses a fresh store, so
+verified; 1 worker 1006 s (ariane-lfbb 589 s, shuttle 417 s; short experiments on the second core for
+part of the run), median solve 5.8 s, 64/64: speed-up 1.96x with 2 workers.  Each configuration uses a fresh store, so
 nothing is reused between the 1- and 2-worker runs.
 Run: `.venv/bin/python benchmarks/bench_envelope.py [--workers 1,2] [--keep DIR]`.  With ``--keep`` the stores
 of the last configuration stay in DIR (``<vehicle>.sqlite``), so ``envelope run`` / ``envelope show`` can write
