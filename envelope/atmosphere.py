@@ -40,6 +40,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
+from envelope.collocation.lookups import Lookup
 from envelope.planet import G0
 
 # ---------------------------------------------------------------------------------------------
@@ -240,8 +241,6 @@ class USStandard1976:
         # CasADi: same knots and coefficients, value dimension fastest.
         coeffs = np.asarray(self._spline.c).reshape(-1)  # rows = basis functions, cols = (lnp, d)
         bs = ca.Function.bspline("us1976_lnp_d", [list(self._spline.t)], list(coeffs), [3], 2, {})
-        from envelope.collocation.lookups import Lookup
-
         self._lookup = Lookup("us1976_lnp_d", bs)
         h = ca.MX.sym("h")
         self.function = ca.Function("atmosphere_us1976", [h], list(self.evaluate(h)), ["h"], ["rho", "p", "T", "a"])

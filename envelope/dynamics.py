@@ -246,10 +246,7 @@ class _Forces:
         self.P = P
         self.r = P["R"] + h
         self.g = P["mu"] / (self.r * self.r)  # thesis ch. 3.2, errata item 2
-        if hasattr(atmosphere, "evaluate"):
-            rho, p_atm, _, a = atmosphere.evaluate(h)
-        else:
-            rho, p_atm, _, a = lookups.call(atmosphere.function, h)
+        rho, p_atm, _, a = lookups.call(getattr(atmosphere, "evaluate", atmosphere.function), h)
         self.rho, self.p_atm = rho, p_atm
         self.mach = V / a
         self.qbar = 0.5 * rho * V * V
@@ -258,10 +255,7 @@ class _Forces:
         else:
             n_delta = getattr(aero, "n_delta", max(1, len(aero.flap_groups)))
             d = delta if delta.numel() > 0 else ca.DM.zeros(n_delta, 1)
-            if hasattr(aero, "evaluate"):
-                CL, CD, Cm = aero.evaluate(self.mach, alpha, d)
-            else:
-                CL, CD, Cm = lookups.call(aero.function, self.mach, alpha, d)
+            CL, CD, Cm = lookups.call(getattr(aero, "evaluate", aero.function), self.mach, alpha, d)
         self.CL, self.CD, self.Cm = CL, CD, Cm
         # thesis ch. 2.3: L = qbar S CL, D = qbar S CD, M = qbar S l Cm (errata item 5)
         self.lift = self.qbar * P["S_ref"] * CL

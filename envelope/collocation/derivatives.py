@@ -97,7 +97,7 @@ def structured_derivatives(tr):
     ng = S["n_g"]
     nD, nG = nx * Nc, n_path * Nc
     I = tr._interior
-    nI = I["n_rows"] * I["k"] * tr.n_elements if I is not None else 0
+    nI = tr._n_interior_rows(tr.n_elements)
     nB = ng - nD - nG - nI
     g = tr._nlp["g"]
 

@@ -88,11 +88,11 @@ class Lookup:
 
     function:     casadi.Function a -> y (one dense vector input and output; MX allowed, e.g. a
                   B-spline).
-    derivatives:  optional casadi.Functions ``(a) -> (y, J)`` and ``(a) -> (y, J, H)`` with
-                  J = dy/da (n_out x n_in) and H the Hessians of the outputs stacked vertically
-                  ((n_out n_in) x n_in, rows i n_in .. (i + 1) n_in - 1 for output i).  Default: CasADi's
-                  derivatives of ``function`` (fine for small functions; a tensor spline gives its
-                  own, see ``envelope.aero_model``).
+    jacobian:     optional casadi.Function ``(a) -> (y, J)``, J = dy/da (n_out x n_in);
+    hessian:      optional casadi.Function ``(a) -> (y, J, H)``, H the Hessians of the outputs stacked
+                  vertically ((n_out n_in) x n_in, rows i n_in .. (i + 1) n_in - 1 for output i).
+                  Default for both: CasADi's derivatives of ``function`` (fine for small functions; a
+                  tensor spline gives its own, see ``envelope.aero_model``).
     """
 
     def __init__(self, name: str, function: ca.Function, jacobian: ca.Function | None = None,
@@ -153,15 +153,13 @@ def _wrapped(fn: ca.Function) -> Lookup:
 
 
 def call(fn, *args):
-    """Evaluate a CasADi Function on SX, MX or numbers.
+    """Evaluate ``fn`` on SX, MX or numbers.
 
-    SX arguments: the Function's own SX expansion when it has one, otherwise (e.g. it holds a
-    B-spline) a recorded ``Lookup`` in the active ``trace()``.  ``fn`` may also be a ``Composite``
-    or any object with a ``lookup_evaluate`` method (used as is).  Returns what the Function
-    returns (one value or a list)."""
-    if isinstance(fn, Composite):
-        return fn(*args)
-    if not _is_sx(*args):
+    A casadi Function on SX arguments: its own SX expansion when it has one, otherwise (e.g. it holds
+    a B-spline) a recorded ``Lookup`` in the active ``trace()``.  Anything else (a ``Composite``, a
+    model's own ``evaluate`` written with look-ups) is called as is.  Returns what ``fn`` returns (one
+    value or a list)."""
+    if not isinstance(fn, ca.Function) or not _is_sx(*args):
         return fn(*args)
     try:
         return fn(*args)
@@ -280,11 +278,8 @@ class Composite:
         self.records = list(records)
         self.input_names = list(input_names) if input_names else [f"i{j}" for j in range(len(inputs))]
         self.output_names = list(output_names) if output_names else [f"o{j}" for j in range(len(outputs))]
-        if self.records:
-            st = Stages(self.records, self.inputs, 0)
-            self.function = st.function(name, st.substitute(self.outputs), self.input_names, self.output_names)
-        else:
-            self.function = ca.Function(name, self.inputs, self.outputs, self.input_names, self.output_names)
+        st = Stages(self.records, self.inputs, 0)
+        self.function = st.function(name, st.substitute(self.outputs), self.input_names, self.output_names)
 
     @classmethod
     def trace(cls, name, inputs, build, input_names=None, output_names=None) -> "Composite":
@@ -306,8 +301,7 @@ class Composite:
 
     def __call__(self, *args):
         if not _is_sx(*args):
-            res = self.function(*args)
-            return res
+            return self.function(*args)
         if self.records and _active() is None:
             raise TypeError(f"{self._name}: SX evaluation with table look-ups needs an active lookups.trace()")
         new_in = [ca.SX(a) for a in args]

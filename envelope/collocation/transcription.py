@@ -422,6 +422,11 @@ class Transcription:
                 "names": tuple(names), "n_rows": n_rows, "records": t.records, "v": v, "p": p, "lw": lw, "lc": lc,
                 "rows": rows, "VE": VE, "LW": LW, "LC": LC, "ecols": ecols}
 
+    def _n_interior_rows(self, n_elements: int) -> int:
+        """Rows the interior check points add to g on a mesh of ``n_elements`` (0 without them)."""
+        I = self._interior
+        return I["n_rows"] * I["k"] * int(n_elements) if I is not None else 0
+
     def _scaled(self, fn, is_sx, out_scale=None):
         """fn(x, u, p) as a function of the scaled x, u (optionally divided by out_scale)."""
         sym = ca.SX if is_sx else ca.MX
@@ -576,11 +581,9 @@ class Transcription:
         nD_o, nG_o = nx * Nc_o, n_path * Nc_o
         defect = lg[:nD_o].reshape(nx, Nc_o, order="F") / B_o
         path = lg[nD_o:nD_o + nG_o].reshape(n_path, Nc_o, order="F") / W_o
-        nI_o = self._interior["n_rows"] * self._interior["k"] * (old_mesh.size - 1) if self._interior else 0
-        tail_g = lg[nD_o + nG_o:lg.size - nI_o]  # boundary rows (interior rows restart at 0)
-        nI_n = self._interior["n_rows"] * self._interior["k"] * self.n_elements if self._interior else 0
+        tail_g = lg[nD_o + nG_o:lg.size - self._n_interior_rows(old_mesh.size - 1)]  # boundary rows
         lam_g = np.concatenate([(resample(defect) * B_n).ravel(order="F"), (resample(path) * W_n).ravel(order="F"),
-                                tail_g, np.zeros(nI_n)])
+                                tail_g, np.zeros(self._n_interior_rows(self.n_elements))])  # interior: from 0
         nX_o = nx * M_o
         X = lx[:nX_o].reshape(nx, M_o, order="F")
         U = lx[nX_o:nX_o + nu * Nc_o].reshape(nu, Nc_o, order="F")
@@ -640,10 +643,9 @@ class Transcription:
             lx_new.append([0.0])
         z_new, lx_new = np.concatenate(z_new), np.concatenate(lx_new)
         nDp, nGp = nx * Ncp, n_path * Ncp
-        nI = self._interior["n_rows"] * self._interior["k"] * self.n_elements if self._interior else 0
+        nI = self._n_interior_rows(self.n_elements)
         nB = self._lbg.size - nx * self.n_collocation_points - n_path * self.n_collocation_points - nI
-        rI = self._interior["n_rows"] * self._interior["k"] if self._interior else 0
-        lg_int = lg[lg.size - rI * (pm.size - 1):].reshape(-1)[rI * k:] if rI else np.zeros(0)  # same elements
+        lg_int = lg[lg.size - nI:]  # interior rows of the same (last) elements, element-major
         lg_new = np.concatenate([pick(lg[:nDp], nx, Ncp, j), pick(lg[nDp:nDp + nGp], n_path, Ncp, j), np.zeros(nB),
                                  lg_int])
         # initial-condition multipliers from stationarity at the first node

@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from envelope.collocation import collocation_error
 from envelope.downrange import problems as _problems
 from envelope.downrange.guess import neighbour_guess, neighbour_is_near, simulated_guess
 from envelope.downrange.precheck import precheck
@@ -142,7 +143,7 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     for ends, clustering in s["mesh_fallbacks"]:
         s_alt = dict(s, mesh_cluster_ends=ends, mesh_clustering=float(clustering), mesh_fallbacks=[])
         tried.append(_attempt(v, s_alt, aero_model, float(v0), float(gamma0_deg), float(h0), objective, guess,
-                              verify, dict(base, settings=s), numbers))
+                              verify, base, numbers))  # base keeps the requested settings (store key)
     conv = [t for t in tried if t.converged]
     sign = 1.0 if objective == "max" else -1.0
     best = max(conv, key=lambda t: sign * t.downrange_deg) if conv else first
@@ -266,8 +267,6 @@ def _attempt(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, bas
             res, ver = verify_and_repair(res, tr_final)
             ver["refined_after_failed"] = first_failed
     if not refinement:
-        from envelope.collocation import collocation_error
-
         refinement.append({"n_elements": int(tr_final.n_elements),
                            "max_error": float(collocation_error(tr_final, res).max()), "refined": False})
     numbers_out["refinement"] = refinement

@@ -41,18 +41,18 @@ DEFAULTS = {
     # tries a uniform mesh, the booster one clustered at both ends.
     "mesh_fallbacks": None,
     # mesh refinement after the first solve (envelope.collocation.refinement: residual error per
-    # element in scaled state units; elements above refine_tol are split, new NLP warm-started)
-    # "always": refine before verifying; "on-failure": only when the first mesh's solution fails its
+    # element in scaled state units; elements above refine_tol are split, new NLP warm-started).
+    # refine: "always": refine before verifying; "on-failure": only when the first mesh's solution fails its
     # verification (the replay is the accuracy contract); "never".  Measured on the thesis grid, most
     # first-mesh (60-element) solutions fail their replay (the booster's open-loop replay diverges), so
     # "on-failure" mostly adds a verification pass; it pays off for sweeps of easy (glider) cases.
     "refine": "always",
     "refine_tol": 1e-3,
+    "refine_rounds": 2,
+    "max_elements": 240,
     # state bounds and path constraints also imposed at this many points inside each element
     # (collocation.Transcription interior_points; problems.INTERIOR_STATES): 0 = at the nodes only
     "interior_points": 2,
-    "refine_rounds": 2,
-    "max_elements": 240,
     # environment (errata items 2, 3, 7): the project's default atmosphere, thesis planet radius, IERS mu
     "atmosphere": DEFAULT_ATMOSPHERE,
     "planet_radius": EARTH.radius,
