@@ -267,3 +267,29 @@ def test_refine_on_failure_skips_refinement_when_the_first_mesh_verifies():
     assert 0.0 < ref[0]["max_error"] < 1.0 and len(s.verification["mesh"]) == 61
     with pytest.raises(ValueError, match="refine"):
         solver_settings("shuttle", refine="sometimes")
+
+
+def test_a_retried_refinement_solve_counts_both_attempts(monkeypatch):
+    """Regression: when the multiplier-transfer start failed and the refined mesh was solved again from
+    the primal guess, the iterations of both attempts were counted but only the second one's time."""
+    import dataclasses
+
+    from envelope.downrange.guess import simulated_guess
+
+    prob = problems.get_problem(aerokit.load_vehicle("shuttle"), solver_settings("shuttle", n_elements=8,
+                                refine_rounds=1), LinearCoefficients(flap_groups=("elevon_inboard", "elevon_outboard")))
+    x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)
+    params = prob.parameters(x0, "max", 90e3)
+    res = prob.solve(params, simulated_guess(prob, x0))
+    assert res.success
+    real = prob.solve
+
+    def flaky(p, guess, transcription=None, warm_duals=None):
+        r = real(p, guess, transcription, warm_duals)
+        if warm_duals:  # the transferred-multiplier attempt "fails" after 7 iterations and 5 s
+            return dataclasses.replace(r, success=False, status="Restoration_Failed", iterations=7, solve_seconds=5.0)
+        return r
+    monkeypatch.setattr(prob, "solve", flaky)
+    _, _, history = prob.refine(params, res)
+    assert history[0]["status"] == "Solve_Succeeded"
+    assert history[0]["iterations"] >= 7 + 1 and history[0]["solve_seconds"] >= 5.0

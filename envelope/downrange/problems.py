@@ -288,9 +288,10 @@ class DownrangeProblem:
             tr2 = self.make_transcription(mesh)
             r2 = self.solve(params, res, tr2, warm_duals=True)
             if not r2.success:  # the transferred multipliers misled IPOPT: primal start only
-                it = r2.iterations
+                first = r2
                 r2 = self.solve(params, res, tr2)
-                r2.iterations += it
+                r2.iterations += first.iterations  # both solves are work done for this case
+                r2.solve_seconds += first.solve_seconds
             history[-1].update({"refined_to": int(tr2.n_elements), "status": r2.status,
                                 "iterations": int(r2.iterations), "solve_seconds": float(r2.solve_seconds),
                                 "build_seconds": float(tr2.build_seconds)})

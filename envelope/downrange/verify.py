@@ -220,9 +220,11 @@ def bellman(problem, res: OCPResult, objective: str, h_max: float, transcription
         U = np.hstack([res.u[:, j - 1:j], res.u[:, j:]])  # controls at the tail's nodes (node 0 unused)
         guess = Guess(t=tt, states=dict(zip(problem.state_names, res.x[:, j:])),
                       controls=dict(zip(problem.control_names, U)), t_final=float(tt[-1]))
-        it = 0 if r2 is None else r2.iterations
+        first = r2
         r2 = problem.solve(params, guess, sub)
-        r2.iterations += it
+        if first is not None:  # both solves are work done for this check
+            r2.iterations += first.iterations
+            r2.solve_seconds += first.solve_seconds
     if keep is not None:
         keep.append(r2)
     rem_opt = (res.x[ith, -1] - x1[ith]) * R
