@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: the small envelope of the demo (a few minutes on 2 cores): entry speeds (m/s) x flight-path angles
+#: the small envelope of the demo (about a minute on 2 cores, measured 65 s): entry speeds (m/s) x flight-path angles
 #: (deg, positive up), at 80 km, min and max downrange each
 DEMO_V0 = (100.0, 1000.0)
 DEMO_GAMMA0_DEG = (-30.0,)
