@@ -122,11 +122,15 @@ def test_aero_spline_lookup_derivatives_equal_casadis(name):
             assert np.allclose(e, r, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(r).max()))
 
 
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "sx"])
 @pytest.mark.parametrize("name,model", [("ariane-lfbb", None), ("shuttle", "point-mass"), ("shuttle", "pitch")])
-def test_downrange_nlp_derivatives_equal_casadis(name, model):
+def test_downrange_nlp_derivatives_equal_casadis(name, model, compiled, monkeypatch):
     """Structured (look-up aware) constraint Jacobian and Lagrangian Hessian of the downrange NLP equal
-    CasADi's derivatives of the same NLP graph, at a random point with random multipliers."""
-    settings = {"n_elements": 3} | ({"model": model} if model else {})
+    CasADi's derivatives of the same NLP graph, at a random point with random multipliers; with the
+    node functions compiled to C (the default, ``collocation.compiled``) and without (the fallback)."""
+    monkeypatch.setenv("AEROKIT_COMPILE", "1" if compiled else "0")
+    # another mesh size per variant: problem_for caches built NLPs by settings
+    settings = {"n_elements": 3 if compiled else 4} | ({"model": model} if model else {})
     tr = problem_for(name, settings).transcription
     assert tr.derivatives == "structured"
     jac_g, hess_lag = tr._derivative_functions["jac_g"], tr._derivative_functions["hess_lag"]

@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from .compiled import compiled
+
 __all__ = ["Lookup", "Composite", "trace", "call", "Stages"]
 
 _STATE = threading.local()
@@ -238,6 +240,8 @@ class Stages:
             return ca.Function(name, self.inputs, outputs)
         sx_extra = self._extra_flat()
         core = ca.Function(f"{name}_sx", self.inputs + sx_extra, outputs)
+        if self.order >= 1:  # derivative functions: compiled C (``compiled``; nothing differentiates them)
+            core = compiled(core)
         mx_in = [ca.MX.sym(f"i{j}", s.sparsity()) for j, s in enumerate(self.inputs)]
         values, vals_exact = [], []
         prev_out = []

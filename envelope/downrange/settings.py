@@ -16,7 +16,7 @@ from envelope.atmosphere import DEFAULT_ATMOSPHERE
 from envelope.planet import EARTH
 
 #: Version of the downrange formulation (bump when a change alters results).
-DOWNRANGE_VERSION = "2"
+DOWNRANGE_VERSION = "3"
 
 #: Dynamics model per vehicle kind (ocp-notes: local-horizontal components for the vertical lander).
 MODEL_POWERED = "local-horizontal"
