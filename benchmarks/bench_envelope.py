@@ -29,7 +29,7 @@ def run(workers: int, keep: str | None = None) -> dict:
     t0 = time.perf_counter()
     counts = {"converged": 0, "verified": 0, "infeasible": 0, "failed": 0}
     solve_times = []
-    per_vehicle = {}
+    per_vehicle, median_vehicle = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(keep) if keep else Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
@@ -42,8 +42,10 @@ def run(workers: int, keep: str | None = None) -> dict:
             per_vehicle[vehicle] = time.perf_counter() - tv
             for k, v in env.counts().items():
                 counts[k] += v
-            solve_times += [s.solve_seconds for s in env.solutions if s.iterations]
-    return {"wall": time.perf_counter() - t0, "counts": counts, "per_vehicle": per_vehicle,
+            mine = [s.solve_seconds for s in env.solutions if s.iterations]
+            median_vehicle[vehicle] = statistics.median(mine) if mine else float("nan")
+            solve_times += mine
+    return {"wall": time.perf_counter() - t0, "counts": counts, "per_vehicle": per_vehicle, "median_vehicle": median_vehicle,
             "median_solve": statistics.median(solve_times) if solve_times else float("nan")}
 
 
@@ -56,7 +58,7 @@ def main() -> None:
     for w in (int(x) for x in args.workers.split(",")):
         results[w] = r = run(w, args.keep)
         c = r["counts"]
-        split = ", ".join(f"{k} {v:.1f} s" for k, v in r["per_vehicle"].items())
+        split = ", ".join(f"{k} {v:.1f} s, median solve {r['median_vehicle'][k]:.2f} s" for k, v in r["per_vehicle"].items())
         print(f"workers {w}: wall {r['wall']:.1f} s ({split}), median solve {r['median_solve']:.2f} s, converged "
               f"{c['converged']} (verified {c['verified']}), infeasible {c['infeasible']}, failed {c['failed']} of 64",
               flush=True)

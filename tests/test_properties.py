@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 import aerokit
 from aerokit.blending import regime_cores
 from aerokit.vehicle import MachBands
+from aerokit_plugins.flap.panels import flap_panels
 from strategies import valid_vehicles
 
 BANDS = MachBands()
@@ -118,6 +119,11 @@ def test_finite_values_and_derivatives_at_special_points(vehicle, mach, alpha):
 
 @given(flapped_vehicles, st.one_of(st.floats(0.05, 0.7), st.floats(1.4, 10.0)), st.floats(-5.0, 5.0))
 def test_flap_effect_is_monotone_in_deflection_at_small_alpha(vehicle, mach, alpha):
+    # A law only while no hinge is nearly streamwise: beyond |Lambda_hinge| ~ 72 deg the Newtonian flap
+    # (Mach >= 4) turns about the flow and its lift falls at large deflection -- physics, pinned in
+    # tests/test_flaps.py::test_newtonian_flap_lift_monotone_unless_the_hinge_is_nearly_streamwise
+    # (the counterexample hypothesis found: a taper-0 delta, hinge swept 82.9 deg, Mach 6, alpha 5 deg).
+    assume(all(abs(p.hinge_sweep) <= math.radians(70.0) for p in flap_panels(vehicle)))
     lo, hi = vehicle.flap_range_deg()
     deltas = np.linspace(lo, hi, 9)
     c = evaluate(vehicle, np.full(9, mach), np.full(9, alpha), deltas)
