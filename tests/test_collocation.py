@@ -387,3 +387,23 @@ def test_multiplier_transfer_round_trips_on_the_same_mesh_and_warm_starts_a_refi
     fine = Transcription(ocp, mesh=np.unique(np.concatenate([tr.mesh, 0.5 * (tr.mesh[1:] + tr.mesh[:-1])])), degree=3)
     warm = fine.solve(None, res, warm_duals=True)
     assert warm.success and warm.objective == pytest.approx(4.0 / (9.0 * (1.0 / 9.0)), rel=1e-2)
+
+
+def test_relaxed_warm_start_reaches_the_same_optimum_and_bad_modes_are_refused():
+    """solve(warm_start="relaxed") starts from the same primal-dual point with IPOPT's relaxed warm-start
+    options (RELAXED_WARM_START_IPOPT_OPTIONS) and must reach the same optimum as the tight start
+    (Bryson-Denham, J = 4 / (9 l)); an unknown mode names the allowed ones."""
+    from envelope.collocation.transcription import RELAXED_WARM_START_IPOPT_OPTIONS, WARM_START_IPOPT_OPTIONS
+
+    assert RELAXED_WARM_START_IPOPT_OPTIONS["mu_init"] > WARM_START_IPOPT_OPTIONS["mu_init"]
+    ocp = bryson_denham(1.0 / 9.0)
+    tr = Transcription(ocp, n_elements=6, degree=3)
+    res = tr.solve()
+    fine = Transcription(ocp, mesh=np.unique(np.concatenate([tr.mesh, 0.5 * (tr.mesh[1:] + tr.mesh[:-1])])), degree=3)
+    tight = fine.solve(None, res, warm_duals=True)
+    relaxed = fine.solve(None, res, warm_duals=True, warm_start="relaxed")
+    assert tight.success and relaxed.success
+    assert relaxed.objective == pytest.approx(tight.objective, rel=1e-6)
+    assert relaxed.objective == pytest.approx(4.0 / (9.0 * (1.0 / 9.0)), rel=1e-2)
+    with pytest.raises(ValueError, match="warm_start.*'tight', 'relaxed'"):
+        fine.solve(None, res, warm_duals=True, warm_start="lukewarm")

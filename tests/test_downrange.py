@@ -130,6 +130,18 @@ def test_booster_max_downrange_exceeds_min_and_grows_with_entry_speed(booster):
     assert booster[(1000.0, "max")].downrange_deg > booster[(100.0, "max")].downrange_deg
 
 
+def test_refined_solves_start_relaxed_exactly_when_the_first_answer_is_far_off(booster):
+    """DownrangeProblem.refine: the warm start of the refined solves is "relaxed" when the first mesh's
+    largest collocation residual exceeds settings["refine_relaxed_error"], else "tight"; decided once
+    per case and recorded per round."""
+    limit = solver_settings("ariane-lfbb")["refine_relaxed_error"]
+    for s in booster.values():
+        rounds = [h for h in s.verification["refinement"] if "refined_to" in h]
+        assert rounds, "the booster cases are refined (settings refine='always')"
+        expected = "relaxed" if rounds[0]["max_error"] > limit else "tight"
+        assert all(h["warm_start"] == expected for h in rounds)
+
+
 def test_booster_status_is_never_converged_without_passing_verification(booster):
     for s in booster.values():
         assert s.converged == bool(s.verification.get("passed"))
@@ -284,8 +296,8 @@ def test_a_retried_refinement_solve_counts_both_attempts(monkeypatch):
     assert res.success
     real = prob.solve
 
-    def flaky(p, guess, transcription=None, warm_duals=None):
-        r = real(p, guess, transcription, warm_duals)
+    def flaky(p, guess, transcription=None, warm_duals=None, **kw):
+        r = real(p, guess, transcription, warm_duals, **kw)
         if warm_duals:  # the transferred-multiplier attempt "fails" after 7 iterations and 5 s
             return dataclasses.replace(r, success=False, status="Restoration_Failed", iterations=7, solve_seconds=5.0)
         return r

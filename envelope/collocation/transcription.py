@@ -61,6 +61,17 @@ WARM_START_IPOPT_OPTIONS = {
     "mu_init": 1e-6,
 }
 
+#: The relaxed warm start (``solve(..., warm_start="relaxed")``): primal-dual start from a point that
+#: is *not* near this NLP's optimum (a coarse mesh's answer transferred to a refined mesh whose
+#: collocation residual there was of order one): a larger barrier parameter and pushes into the
+#: interior, so that the first steps are not cut to ~1e-3 by the fraction-to-the-boundary rule.
+#: Measured on the booster's thesis grid (maximum-downrange refinements, ``DownrangeProblem.refine``):
+#: 100 m/s -90 deg max 421 + 245 -> 211 + 24 iterations; on nearly converged minimum-downrange
+#: refinements it costs more (10 m/s -90 deg min 28 + 19 -> 258 + 149), hence the choice per case.
+RELAXED_WARM_START_IPOPT_OPTIONS = dict(WARM_START_IPOPT_OPTIONS, mu_init=1e-4, warm_start_bound_push=1e-6,
+                                        warm_start_bound_frac=1e-6, warm_start_slack_bound_push=1e-6,
+                                        warm_start_slack_bound_frac=1e-6, warm_start_mult_bound_push=1e-6)
+
 _KEYS = itertools.count(1)  # unique transcription identities (results remember which built them)
 
 #: A bound counts as active when the scaled variable/constraint is within this distance of it.
@@ -364,6 +375,7 @@ class Transcription:
         self._ipopt_options = opts
         self._solver = self._make_solver(opts)
         self._warm_solver = None
+        self._relaxed_solver = None
         self.warm_build_seconds = None  # set when the warm-start solver is first built
         self.nlp_size = (nz, int(self._lbg.size))
         self.build_seconds = time.perf_counter() - t_start
@@ -452,7 +464,14 @@ class Transcription:
         opts.update(self._derivative_functions)
         return ca.nlpsol("ocp", "ipopt", self._nlp, opts)
 
-    def _warm(self):
+    def _warm(self, mode: str = "tight"):
+        if mode == "relaxed":
+            if self._relaxed_solver is None:
+                opts = dict(self._ipopt_options)
+                for k, v in RELAXED_WARM_START_IPOPT_OPTIONS.items():
+                    opts.setdefault(k, v)
+                self._relaxed_solver = self._make_solver(opts)
+            return self._relaxed_solver
         if self._warm_solver is None:
             t0 = time.perf_counter()
             opts = dict(self._ipopt_options)
@@ -663,7 +682,8 @@ class Transcription:
                 lg_new[row0 + i] = -r[st]
         return z_new, lx_new, lg_new
 
-    def solve(self, params=None, guess=None, *, warm_duals: bool | None = None, start=None) -> OCPResult:
+    def solve(self, params=None, guess=None, *, warm_duals: bool | None = None, start=None,
+              warm_start: str = "tight") -> OCPResult:
         """Solve the NLP for the given problem parameters.
 
         params:     None, {name: value} (missing names take their defaults) or a vector.
@@ -676,6 +696,9 @@ class Transcription:
                     guess is a result of this transcription.
         start:      (z, lam_x, lam_g) NLP vectors to start from (primal-dual warm start; overrides
                     ``guess``), e.g. ``tail_start``.
+        warm_start: IPOPT options of a primal-dual start: "tight" (``WARM_START_IPOPT_OPTIONS``: the
+                    start is near this NLP's optimum) or "relaxed" (``RELAXED_WARM_START_IPOPT_OPTIONS``:
+                    it is not, e.g. a coarse mesh's answer with large collocation residuals).
         The NLP is not rebuilt: the only per-call cost is IPOPT (plus, on the first warm-started
         call, building the warm-start solver once, reported as ``warm_build_seconds``).
         """
@@ -703,8 +726,10 @@ class Transcription:
             raise ValueError("warm_duals=True needs an OCPResult (with multipliers) as the guess")
         z0 = np.clip(z0, self._lbz, self._ubz)
         args = dict(x0=z0, p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg)
+        if warm_start not in ("tight", "relaxed"):
+            raise ValueError(f"warm_start = {warm_start!r}: allowed 'tight', 'relaxed'")
         if lam_x0 is not None:
-            solver = self._warm()
+            solver = self._warm(warm_start)
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
         else:
             solver = self._solver

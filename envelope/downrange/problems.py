@@ -265,9 +265,10 @@ class DownrangeProblem:
         sign = 1.0 if objective == "min" else -1.0
         return np.concatenate([np.asarray(x0, dtype=float), [sign, float(h_max)]])
 
-    def solve(self, params, guess, transcription=None, warm_duals=None):
+    def solve(self, params, guess, transcription=None, warm_duals=None, warm_start="tight"):
         self.n_solves += 1
-        return (transcription or self.transcription).solve(params, guess, warm_duals=warm_duals)
+        return (transcription or self.transcription).solve(params, guess, warm_duals=warm_duals,
+                                                            warm_start=warm_start)
 
     def refine(self, params, res):
         """Refine the mesh where the collocation residual exceeds ``refine_tol`` and re-solve,
@@ -276,6 +277,7 @@ class DownrangeProblem:
         base NLP stays cached."""
         s = self.settings
         tr, history = self.transcription, []
+        mode = None
         for _ in range(int(s["refine_rounds"])):
             err = collocation_error(tr, res)
             history.append({"n_elements": int(tr.n_elements), "max_error": float(err.max())})
@@ -285,14 +287,16 @@ class DownrangeProblem:
             if mesh.size - 1 > int(s["max_elements"]):
                 history[-1]["stopped"] = f"refined mesh would have {mesh.size - 1} > max_elements elements"
                 break
+            if mode is None:  # decided once per case, by how far the first mesh's answer is off
+                mode = "relaxed" if err.max() > float(s["refine_relaxed_error"]) else "tight"
             tr2 = self.make_transcription(mesh)
-            r2 = self.solve(params, res, tr2, warm_duals=True)
+            r2 = self.solve(params, res, tr2, warm_duals=True, warm_start=mode)
             if not r2.success:  # the transferred multipliers misled IPOPT: primal start only
                 first = r2
                 r2 = self.solve(params, res, tr2)
                 r2.iterations += first.iterations  # both solves are work done for this case
                 r2.solve_seconds += first.solve_seconds
-            history[-1].update({"refined_to": int(tr2.n_elements), "status": r2.status,
+            history[-1].update({"refined_to": int(tr2.n_elements), "status": r2.status, "warm_start": mode,
                                 "iterations": int(r2.iterations), "solve_seconds": float(r2.solve_seconds),
                                 "build_seconds": float(tr2.build_seconds)})
             if not r2.success:

@@ -49,6 +49,14 @@ DEFAULTS = {
     "refine": "always",
     "refine_tol": 1e-3,
     "refine_rounds": 2,
+    # warm start of the refined solves (collocation.transcription RELAXED_WARM_START_IPOPT_OPTIONS):
+    # "relaxed" when the first mesh's largest collocation residual (scaled) exceeds this, else "tight".
+    # Measured on the booster's thesis grid: the maximum-downrange answers on 60 elements are off by
+    # 0.4-100 (singular glide arcs that move on refinement; the tight start took 100-1800 iterations
+    # per round, the relaxed one 25-470), the minimum-downrange ones by 0.002-0.2 (tight is faster:
+    # 12-220 iterations against 35-300).  Maxima found: 13 of 16 equal (within 0.05 %) or higher,
+    # 3 lower by 0.1-2.8 %.
+    "refine_relaxed_error": 0.3,
     "max_elements": 240,
     # state bounds and path constraints also imposed at this many points inside each element
     # (collocation.Transcription interior_points; problems.INTERIOR_STATES): 0 = at the nodes only
