@@ -1,10 +1,12 @@
 """The full thesis grid for both reference vehicles (2 x 4 x 4 x 2 = 64 solves): wall time with 1 and 2
 workers (scaling ratio), median solve time, converged/verified counts.
 
-Target (issue 7): under 5 minutes on a 2-core machine.  Measured 2026-12-12, third session, with the
-compiled node derivatives (envelope/collocation/compiled.py; fresh stores, nothing else running):
-2 workers 446 s (ariane-lfbb 256 s, median solve 7.61 s; shuttle 190 s, median solve 3.32 s), median
-solve 4.66 s, 64/64 converged and verified.  Second session (SX virtual machine): 2 workers 514 s (ariane-lfbb 288 s, shuttle 226 s), median solve 5.6 s, 64/64 converged and
+Target (issue 7): under 5 minutes on a 2-core machine.  Measured 2026-12-12, third session (fresh
+stores, nothing else running): with the compiled node derivatives (envelope/collocation/compiled.py)
+and the relaxed warm start of far-off refinements (settings refine_relaxed_error): 2 workers 321 s
+(ariane-lfbb 187 s, median solve 6.37 s; shuttle 133 s, median solve 2.78 s), median solve 4.20 s,
+64/64 converged and verified; with the compiled derivatives only: 446 s (256 s, 7.61 s; 190 s,
+3.32 s), median 4.66 s, 64/64.  Second session (SX virtual machine): 2 workers 514 s (ariane-lfbb 288 s, shuttle 226 s), median solve 5.6 s, 64/64 converged and
 verified; 1 worker 1006 s (ariane-lfbb 589 s, shuttle 417 s; short experiments on the second core for
 part of the run), median solve 5.8 s, 64/64: speed-up 1.96x with 2 workers.  Each configuration uses a fresh store, so
 nothing is reused between the 1- and 2-worker runs.
