@@ -11,8 +11,13 @@ vehicle the counts converged / verified / infeasible / failed, the median and ma
 meshes; NLP build and verification excluded), and our min / max downrange [deg] beside the
 thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg).
 
-Measured 2026-12-12 (commit f031a19; both vehicles in one process, a second benchmark process on the
-other core, so times are upper bounds):
+Measured 2026-12-12, third session (compiled node derivatives, relaxed warm start of far-off
+refinements; both vehicles in one process, nothing else running):
+  ariane-lfbb  32 cases: converged+verified 32; solve median 6.98 s, max 68.7 s (an identical run of the
+               same chains, same iterations in every case: median 6.08 s -- the cases at the median
+               take 5-7 s, so the median moves with the machine's noise).
+  shuttle      32 cases (point-mass): converged+verified 32; solve median 2.94 s, max 45.5 s.
+Second session (commit f031a19; a second benchmark process on the other core, so times are upper bounds):
   ariane-lfbb  32 cases: converged+verified 31, infeasible 0, failed 1 (5000 m/s -60 deg max: path check,
                13 m above the no-skip cap between nodes; verified since the cap has its own 100 m
                tolerance: bench_envelope then gives 32/32); solve median 9.15 s, max 53 s.
