@@ -11,9 +11,9 @@ IPOPT solve 2.61 -> 2.02 s for the same 215 iterations.
 How.  ``compiled(f)`` generates C for ``f`` (``casadi.CodeGenerator``), compiles it to a shared
 library with the system C compiler and returns ``casadi.external`` of it: the same inputs, outputs
 and values (``tests/test_compiled.py``).  The library is named by the SHA-256 of f's serialised
-expression graph, the CasADi version, the compiler and its flags, and kept in the cache directory,
-so a function is compiled once per machine (about 0.1-0.5 s each) and later processes (sweep
-workers, tests) only load it.  Writes go to a temporary file renamed into place, so concurrent
+expression graph, the CasADi version, the compiler and its flags and the machine architecture (a
+home directory shared between machines), and kept in the cache directory, so a function is compiled
+once per machine (about 0.1-0.5 s each) and later processes (sweep workers, tests) only load it.  Writes go to a temporary file renamed into place, so concurrent
 processes never see half a library.
 
 Only derivative functions go through here (``lookups.Stages.function`` with order 1 or 2): an
@@ -32,8 +32,10 @@ from __future__ import annotations
 import hashlib
 import os
 import pathlib
+import platform
 import shutil
 import subprocess
+import sys
 import tempfile
 import threading
 import warnings
@@ -87,7 +89,7 @@ def _warn_once(reason: str) -> None:
 
 def _key(f: ca.Function, cc: str) -> str:
     h = hashlib.sha256()
-    for part in (f.serialize(), ca.__version__, cc, " ".join(FLAGS)):
+    for part in (f.serialize(), ca.__version__, cc, " ".join(FLAGS), platform.machine(), sys.platform):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()
