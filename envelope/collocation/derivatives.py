@@ -97,8 +97,8 @@ def structured_derivatives(tr):
     ng = S["n_g"]
     nD, nG = nx * Nc, n_path * Nc
     I = tr._interior
-    nI = tr._n_interior_rows(tr.n_elements)
-    nB = ng - nD - nG - nI
+    nI, nB = tr._n_interior_rows(tr.n_elements), tr._n_boundary_rows
+    assert nD + nG + nB + nI == ng, (nD, nG, nB, nI, ng)
     g = tr._nlp["g"]
 
     # global column of local variable l of collocation point c: xbar at node c+1, then ubar at c

@@ -71,6 +71,8 @@ WARM_START_IPOPT_OPTIONS = {
 RELAXED_WARM_START_IPOPT_OPTIONS = dict(WARM_START_IPOPT_OPTIONS, mu_init=1e-4, warm_start_bound_push=1e-6,
                                         warm_start_bound_frac=1e-6, warm_start_slack_bound_push=1e-6,
                                         warm_start_slack_bound_frac=1e-6, warm_start_mult_bound_push=1e-6)
+#: Warm-start modes of ``Transcription.solve(..., warm_start=...)``.
+WARM_STARTS = {"tight": WARM_START_IPOPT_OPTIONS, "relaxed": RELAXED_WARM_START_IPOPT_OPTIONS}
 
 _KEYS = itertools.count(1)  # unique transcription identities (results remember which built them)
 
@@ -360,6 +362,7 @@ class Transcription:
         self._structure = dict(nx=nx, nu=nu, n_path=n_path, M=M, Nc=Nc, nz=nz, nX=nX, free_tf=free_tf,
                                Dbig=Dbig, hrow=hrow, wq=wq, tf=tf, objective_factor=sign / obj.scale,
                                Xbc=Xbc, Ub=Ub, Xb=Xb, tau=tau, z=z, P=P, n_g=int(sum(n for _, n in g_names)))
+        self._n_boundary_rows = int(sum(n for name, n in g_names if name == "boundary"))
         self._unpack = ca.Function("unpack", [z], [Xb, Ub, tf])
         self._constraints = ca.Function("g", [z, P], [self._nlp["g"]])
         self._path_values = ca.Function("pathvals", [z, P], [self._gbar.map(Nc)(Xbc, Ub, P)])
@@ -374,8 +377,7 @@ class Transcription:
         opts.update(ipopt_options or {})
         self._ipopt_options = opts
         self._solver = self._make_solver(opts)
-        self._warm_solver = None
-        self._relaxed_solver = None
+        self._warm_solvers = {}  # warm-start mode -> solver (``_warm``)
         self.warm_build_seconds = None  # set when the warm-start solver is first built
         self.nlp_size = (nz, int(self._lbg.size))
         self.build_seconds = time.perf_counter() - t_start
@@ -465,21 +467,17 @@ class Transcription:
         return ca.nlpsol("ocp", "ipopt", self._nlp, opts)
 
     def _warm(self, mode: str = "tight"):
-        if mode == "relaxed":
-            if self._relaxed_solver is None:
-                opts = dict(self._ipopt_options)
-                for k, v in RELAXED_WARM_START_IPOPT_OPTIONS.items():
-                    opts.setdefault(k, v)
-                self._relaxed_solver = self._make_solver(opts)
-            return self._relaxed_solver
-        if self._warm_solver is None:
+        """The primal-dual warm-start solver of ``mode`` (``WARM_STARTS``), built on first use."""
+        solver = self._warm_solvers.get(mode)
+        if solver is None:
             t0 = time.perf_counter()
             opts = dict(self._ipopt_options)
-            for k, v in WARM_START_IPOPT_OPTIONS.items():
+            for k, v in WARM_STARTS[mode].items():
                 opts.setdefault(k, v)
-            self._warm_solver = self._make_solver(opts)
-            self.warm_build_seconds = time.perf_counter() - t0
-        return self._warm_solver
+            solver = self._warm_solvers[mode] = self._make_solver(opts)
+            if mode == "tight":
+                self.warm_build_seconds = time.perf_counter() - t0
+        return solver
 
     # ---- guesses ---------------------------------------------------------------------------------
     def default_guess(self, params=None) -> Guess:
@@ -662,8 +660,7 @@ class Transcription:
             lx_new.append([0.0])
         z_new, lx_new = np.concatenate(z_new), np.concatenate(lx_new)
         nDp, nGp = nx * Ncp, n_path * Ncp
-        nI = self._n_interior_rows(self.n_elements)
-        nB = self._lbg.size - nx * self.n_collocation_points - n_path * self.n_collocation_points - nI
+        nI, nB = self._n_interior_rows(self.n_elements), self._n_boundary_rows
         lg_int = lg[lg.size - nI:]  # interior rows of the same (last) elements, element-major
         lg_new = np.concatenate([pick(lg[:nDp], nx, Ncp, j), pick(lg[nDp:nDp + nGp], n_path, Ncp, j), np.zeros(nB),
                                  lg_int])
@@ -702,6 +699,8 @@ class Transcription:
         The NLP is not rebuilt: the only per-call cost is IPOPT (plus, on the first warm-started
         call, building the warm-start solver once, reported as ``warm_build_seconds``).
         """
+        if warm_start not in WARM_STARTS:
+            raise ValueError(f"warm_start = {warm_start!r}: allowed {', '.join(map(repr, WARM_STARTS))}")
         p = self.ocp.parameter_vector(params)
         self._check_boundary_parameters(p)
         lam_x0 = lam_g0 = None
@@ -726,8 +725,6 @@ class Transcription:
             raise ValueError("warm_duals=True needs an OCPResult (with multipliers) as the guess")
         z0 = np.clip(z0, self._lbz, self._ubz)
         args = dict(x0=z0, p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg)
-        if warm_start not in ("tight", "relaxed"):
-            raise ValueError(f"warm_start = {warm_start!r}: allowed 'tight', 'relaxed'")
         if lam_x0 is not None:
             solver = self._warm(warm_start)
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
