@@ -4,9 +4,9 @@ Why.  IPOPT evaluates the constraint Jacobian and the Lagrangian Hessian once pe
 ``lookups`` and ``derivatives`` they are per-node SX functions mapped over the collocation points,
 run by CasADi's SX virtual machine.  Generated C code does the same arithmetic without the
 interpreter.  Measured on ariane-lfbb (60 elements, 180 collocation points, the 100 m/s -30 deg
-max-downrange optimum): Lagrangian Hessian 4.07 -> 1.76 ms per call, constraint Jacobian 1.52 ->
-1.21 ms (what remains is mostly the aerodynamic B-splines, which stay CasADi Functions), the first
-IPOPT solve 2.61 -> 2.02 s for the same 215 iterations.
+max-downrange optimum; ``benchmarks/bench_derivatives.py``): Lagrangian Hessian 4.49 -> 1.75 ms per
+call, constraint Jacobian 2.06 -> 1.24 ms (what remains is mostly the aerodynamic B-splines, which
+stay CasADi Functions), the first IPOPT solve 2.79 -> 1.96 s for the same 215 iterations.
 
 How.  ``compiled(f)`` generates C for ``f`` (``casadi.CodeGenerator``), compiles it to a shared
 library with the system C compiler and returns ``casadi.external`` of it: the same inputs, outputs
