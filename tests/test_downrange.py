@@ -142,6 +142,12 @@ def test_refined_solves_start_relaxed_exactly_when_the_first_answer_is_far_off(b
         assert all(h["warm_start"] == expected for h in rounds)
 
 
+def test_refine_relaxed_error_refuses_a_bad_value_by_name():
+    for bad in (-0.1, float("nan"), "large"):
+        with pytest.raises(ValueError, match="refine_relaxed_error"):
+            solver_settings("ariane-lfbb", refine_relaxed_error=bad)
+
+
 def test_booster_status_is_never_converged_without_passing_verification(booster):
     for s in booster.values():
         assert s.converged == bool(s.verification.get("passed"))

@@ -158,6 +158,10 @@ def solver_settings(vehicle, **overrides) -> dict:
             raise ValueError(f"mesh_fallbacks entry {[e, c]!r}: ends 'touchdown' or 'both', clustering in [0, 1)")
     if s["mesh_cluster_ends"] not in ("touchdown", "both"):
         raise ValueError(f"mesh_cluster_ends = {s['mesh_cluster_ends']!r}: allowed 'touchdown', 'both'")
+    r = s["refine_relaxed_error"]
+    if not (isinstance(r, (int, float)) and math.isfinite(r) and r >= 0.0):
+        raise ValueError(f"refine_relaxed_error = {r!r}: must be a finite number >= 0 (a collocation residual, "
+                         "scaled state units)")
     if not (0.0 <= float(s["mesh_clustering"]) < 1.0):
         raise ValueError(f"mesh_clustering = {s['mesh_clustering']!r}: must be in [0, 1)")
     lo, hi = s["t_final_bounds"]
