@@ -16,7 +16,7 @@ from envelope.atmosphere import DEFAULT_ATMOSPHERE
 from envelope.planet import EARTH
 
 #: Version of the downrange formulation (bump when a change alters results).
-DOWNRANGE_VERSION = "3"
+DOWNRANGE_VERSION = "4"
 
 #: Dynamics model per vehicle kind (ocp-notes: local-horizontal components for the vertical lander).
 MODEL_POWERED = "local-horizontal"
@@ -47,7 +47,14 @@ DEFAULTS = {
     # first-mesh (60-element) solutions fail their replay (the booster's open-loop replay diverges), so
     # "on-failure" mostly adds a verification pass; it pays off for sweeps of easy (glider) cases.
     "refine": "always",
-    "refine_tol": 1e-3,
+    # refine_tol (scaled state units; theta: x 0.05 rad): None -> 2e-3 for the booster, 1e-3 for the
+    # glider.  Booster thesis grid, 2e-3 against 1e-3: refined meshes 10-20 % smaller, sum of solve
+    # times 296 -> 275 s, 32/32 verified both, maxima 12 of 16 equal (within 0.05 %) or higher, 4
+    # lower (-0.03, -0.5, -0.8, -3.5 %), minima unchanged; 3e-3 lost 5.6 % on 10 m/s 0 deg max.
+    # Glider: maxima unchanged, but 5 of its 16 minima came out 16-280 % longer (0.008 -> 0.032 deg at
+    # 10 m/s -30 deg), so it keeps 1e-3.  Refinement rarely reaches the tolerance in two rounds (final
+    # residuals 0.01-0.05 on the booster maxima); the replay and Bellman checks are the accuracy contract.
+    "refine_tol": None,
     "refine_rounds": 2,
     # warm start of the refined solves (collocation.transcription RELAXED_WARM_START_IPOPT_OPTIONS):
     # "relaxed" when the first mesh's largest collocation residual (scaled) exceeds this, else "tight".
@@ -148,6 +155,13 @@ def solver_settings(vehicle, **overrides) -> dict:
         raise ValueError(f"degree = {d!r}: must be an integer in [1, 8]")
     if s["mesh_cluster_ends"] is None:
         s["mesh_cluster_ends"] = "touchdown" if powered else "both"
+    if s["refine_tol"] is None:
+        s["refine_tol"] = 2e-3 if powered else 1e-3
+    rt = s["refine_tol"]
+    if not (isinstance(rt, (int, float)) and math.isfinite(rt) and rt > 0.0):
+        raise ValueError(f"refine_tol = {rt!r}: must be a finite number > 0 (a collocation residual, scaled "
+                         "state units)")
+    s["refine_tol"] = float(rt)
     if s["refine"] not in ("on-failure", "always", "never"):
         raise ValueError(f"refine = {s['refine']!r}: allowed 'on-failure', 'always', 'never'")
     if s["mesh_fallbacks"] is None:
