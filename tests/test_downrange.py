@@ -142,6 +142,17 @@ def test_refined_solves_start_relaxed_exactly_when_the_first_answer_is_far_off(b
         assert all(h["warm_start"] == expected for h in rounds)
 
 
+def test_refine_tol_defaults_per_vehicle_kind_and_refuses_a_bad_value_by_name():
+    """None -> 2e-3 for the booster, 1e-3 for the glider (settings.py: measured on the thesis grid);
+    an explicit value is kept; zero, negative, non-finite or non-numbers are refused by name."""
+    assert solver_settings("ariane-lfbb")["refine_tol"] == 2e-3
+    assert solver_settings("shuttle")["refine_tol"] == 1e-3
+    assert solver_settings("shuttle", refine_tol=5e-4)["refine_tol"] == 5e-4
+    for bad in (0.0, -1e-3, math.inf, math.nan, "1e-3"):
+        with pytest.raises(ValueError, match="refine_tol"):
+            solver_settings("ariane-lfbb", refine_tol=bad)
+
+
 def test_refine_relaxed_error_refuses_a_bad_value_by_name():
     for bad in (-0.1, float("nan"), "large"):
         with pytest.raises(ValueError, match="refine_relaxed_error"):
@@ -248,6 +259,36 @@ def test_neighbour_is_near_only_for_close_entry_states():
     assert not neighbour_is_near(prob, arrays, np.array([5000.0, math.radians(-30.0), 80e3, 0.0]))
     assert not neighbour_is_near(prob, arrays, np.array([1000.0, math.radians(-60.0), 80e3, 0.0]))
     assert not neighbour_is_near(prob, {}, np.array([1000.0, 0.0, 80e3, 0.0]))
+
+
+def test_low_speed_neighbours_are_near_for_the_maximum_by_energy_only():
+    """At 80 km a 10 and a 100 m/s entry differ by 0.6 % in specific energy (g h ~ 775 kJ/kg against
+    V^2/2 = 0.05 / 5 kJ/kg): near for a maximum (same longest glide), not for a minimum (speed ratio
+    10); 1000 m/s (+63 % energy) is near for a maximum from 100 m/s, 5000 m/s (10x more than 1000 m/s)
+    never."""
+    from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_is_near, specific_energy
+
+    prob = problems.get_problem(aerokit.load_vehicle("shuttle"), solver_settings("shuttle", n_elements=4),
+                                LinearCoefficients(flap_groups=("elevon_inboard", "elevon_outboard")))
+    arrays = {"V": np.array([10.0, 200.0]), "gamma": np.array([math.radians(-30.0), 0.0]),
+              "h": np.array([80e3, 0.0])}
+    e10, e100 = specific_energy(prob, 10.0, 80e3), specific_energy(prob, 100.0, 80e3)
+    # g h (R / (R + h)) with g = mu / R^2: the potential part of the energy at 80 km
+    mu, R = prob.settings["planet_mu"], prob.settings["planet_radius"]
+    assert e10 == pytest.approx(50.0 + mu / R**2 * 80e3 * R / (R + 80e3), rel=1e-12)
+    assert 1.0 < e100 / e10 < 1.01
+    assert 1.6 < specific_energy(prob, 1000.0, 80e3) / e100 < NEAR_ENERGY_RATIO
+    assert specific_energy(prob, 5000.0, 80e3) / specific_energy(prob, 1000.0, 80e3) > 10.0
+    x100 = np.array([100.0, math.radians(-30.0), 80e3, 0.0])
+    assert neighbour_is_near(prob, arrays, x100, "max")
+    assert not neighbour_is_near(prob, arrays, x100, "min")
+    assert not neighbour_is_near(prob, arrays, np.array([100.0, math.radians(-60.0), 80e3, 0.0]), "max")
+    assert not neighbour_is_near(prob, arrays, np.array([5000.0, math.radians(-30.0), 80e3, 0.0]), "max")
+    a100 = dict(arrays, V=np.array([100.0, 200.0]))
+    assert neighbour_is_near(prob, a100, np.array([1000.0, math.radians(-30.0), 80e3, 0.0]), "max")
+    assert not neighbour_is_near(prob, a100, np.array([1000.0, math.radians(-30.0), 80e3, 0.0]), "min")
+    a1000 = dict(arrays, V=np.array([1000.0, 200.0]))
+    assert not neighbour_is_near(prob, a1000, np.array([5000.0, math.radians(-30.0), 80e3, 0.0]), "max")
 
 
 def test_mesh_fallbacks_keep_the_best_verified_attempt(monkeypatch):

@@ -171,7 +171,7 @@ def _attempt(v, s, aero_model, v0, gamma0_deg, h0, objective, guess, verify, bas
     res = None
     ng = neighbour_guess(prob, guess, x0) if guess is not None else None
     order = [("neighbour", lambda: ng), ("simulated descent", lambda: simulated_guess(prob, x0))]
-    if ng is not None and not neighbour_is_near(prob, guess, x0):
+    if ng is not None and not neighbour_is_near(prob, guess, x0, objective):
         order.reverse()  # a far neighbour is a worse start than the simulated descent (measured)
     for label, make in order:
         g = make()

@@ -22,6 +22,17 @@ only when the neighbour's entry is near (``neighbour_is_near``: speeds within a 
 ``NEAR_ALTITUDE_M``); otherwise the simulated descent goes first.  Measured on the thesis grid
 (speeds 10x / 5x apart): ariane-lfbb 1000 m/s -60 deg min took 1637 IPOPT iterations (30 s) from the
 100 m/s neighbour and 309 (3.4 s) from the simulated descent; 5000 m/s -60 deg max 62 s against 21 s.
+For a maximum-downrange problem a neighbour is also near when its specific mechanical energy above
+the landing site (``specific_energy``) is within a factor ``NEAR_ENERGY_RATIO`` of the entry's,
+whatever the speed ratio: at 80 km a 10 and a 100 m/s entry differ by 0.6 % in energy, a 1000 m/s one
+by 63 % more, a 5000 m/s one by 10x.  Measured on the booster (refine_tol 2e-3, chains of increasing
+speed, against the simulated descent): 100 m/s from the 10 m/s answer, gamma0 0 / -30 / -60 deg,
+2.0 / 3.4 / 0.9 s against 9.4 / 10.9 / 13.1 s, downrange within -0.8 %; 1000 m/s from the 100 m/s
+answer, gamma0 0 / -30 / -60 / -90 deg, downrange +8.6 / +6.5 / +13.5 / +13.5 % (the simulated
+descent's basin holds a shorter glide) in 4.1 / 5.9 / 3.3 / 5.0 s against 3.6 / 11.1 / 6.7 / 10.5 s;
+5000 m/s from the 1000 m/s answer (not near) mixed: +4.6 / -3.9 / +6.2 %, 17 / 38 / 84 s against
+58 / 15 / 17 s.  Not for the minima: their low-energy answers (near-vertical falls) are a poor start
+-- 100 m/s -60 deg min 72 s against 2.8 s, and a worse minimum.
 """
 
 from __future__ import annotations
@@ -158,6 +169,9 @@ def simulated_guess(problem, x0: np.ndarray) -> Guess:
 NEAR_SPEED_RATIO = 1.5
 NEAR_GAMMA_DEG = 15.0
 NEAR_ALTITUDE_M = 5e3
+#: Maximum-downrange problems only: a neighbour whose specific mechanical energy above the landing site
+#: is within this factor is near whatever the speed ratio (module docstring).
+NEAR_ENERGY_RATIO = 2.0
 
 
 def _entry_polar(problem, x) -> tuple[float, float, float]:
@@ -167,8 +181,16 @@ def _entry_polar(problem, x) -> tuple[float, float, float]:
     return float(x[0]), float(x[1]), float(x[2])
 
 
-def neighbour_is_near(problem, arrays: dict, x0: np.ndarray) -> bool:
-    """Whether a neighbour's entry state (its arrays at t = 0) is near x0 (module docstring)."""
+def specific_energy(problem, V: float, h: float) -> float:
+    """Mechanical energy per unit mass above the landing site [J/kg]: V^2 / 2 + mu / R - mu / (R + h)
+    (the planet of the problem's settings)."""
+    mu, R = float(problem.settings["planet_mu"]), float(problem.settings["planet_radius"])
+    return 0.5 * V * V + mu / R - mu / (R + h)
+
+
+def neighbour_is_near(problem, arrays: dict, x0: np.ndarray, objective: str = "min") -> bool:
+    """Whether a neighbour's entry state (its arrays at t = 0) is near x0 for ``objective`` (module
+    docstring)."""
     try:
         xn = [float(np.asarray(arrays[n], dtype=float).reshape(-1)[0]) for n in problem.phys_state_names[:3]]
     except (KeyError, IndexError, TypeError, ValueError):
@@ -177,8 +199,14 @@ def neighbour_is_near(problem, arrays: dict, x0: np.ndarray) -> bool:
     V0, g0, h0 = _entry_polar(problem, x0)
     if not (Vn > 0 and V0 > 0):
         return False
-    return (max(Vn / V0, V0 / Vn) <= NEAR_SPEED_RATIO and abs(math.degrees(gn - g0)) <= NEAR_GAMMA_DEG
-            and abs(hn - h0) <= NEAR_ALTITUDE_M)
+    if not (abs(math.degrees(gn - g0)) <= NEAR_GAMMA_DEG and abs(hn - h0) <= NEAR_ALTITUDE_M):
+        return False
+    if max(Vn / V0, V0 / Vn) <= NEAR_SPEED_RATIO:
+        return True
+    if objective != "max":
+        return False
+    en, e0 = specific_energy(problem, Vn, hn), specific_energy(problem, V0, h0)
+    return en > 0 and e0 > 0 and max(en / e0, e0 / en) <= NEAR_ENERGY_RATIO
 
 
 def neighbour_guess(problem, arrays: dict, x0: np.ndarray) -> Guess | None:
