@@ -11,8 +11,13 @@ vehicle the counts converged / verified / infeasible / failed, the median and ma
 meshes; NLP build and verification excluded), and our min / max downrange [deg] beside the
 thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg).
 
-Measured 2026-12-12, third session (compiled node derivatives, relaxed warm start of far-off
-refinements; both vehicles in one process, nothing else running):
+Measured 2026-12-12, fourth session (booster refine_tol 2e-3; a maximum continues from a neighbour
+within 2x in specific energy; both vehicles in one process, nothing else running):
+  ariane-lfbb  32 cases: converged+verified 32; solve median 4.40 s, max 59.5 s; 1000 m/s maxima 6.5-13.5 %
+               longer than the third session's (continued from the 100 m/s answers).
+  shuttle      32 cases (point-mass): converged+verified 32; solve median 3.09 s, max 48.7 s (minima
+               identical to the third session's; maxima identical, faster).
+Third session (compiled node derivatives, relaxed warm start of far-off refinements):
   ariane-lfbb  32 cases: converged+verified 32; solve median 6.98 s, max 68.7 s (an identical run of the
                same chains, same iterations in every case: median 6.08 s -- the cases at the median
                take 5-7 s, so the median moves with the machine's noise).

@@ -1,7 +1,10 @@
 """The full thesis grid for both reference vehicles (2 x 4 x 4 x 2 = 64 solves): wall time with 1 and 2
 workers (scaling ratio), median solve time, converged/verified counts.
 
-Target (issue 7): under 5 minutes on a 2-core machine.  Measured 2026-12-12, third session (fresh
+Target (issue 7): under 5 minutes on a 2-core machine.  Measured 2026-12-12, fourth session (booster
+refine_tol 2e-3, a maximum continued from a neighbour within 2x in specific energy): 2 workers 322 s
+(ariane-lfbb 177 s, median solve 4.41 s; shuttle 146 s, median solve 3.28 s), median solve 4.22 s,
+64/64 converged and verified.  Third session (fresh
 stores, nothing else running): with the compiled node derivatives (envelope/collocation/compiled.py)
 and the relaxed warm start of far-off refinements (settings refine_relaxed_error): 2 workers 321 s
 (ariane-lfbb 187 s, median solve 6.37 s; shuttle 133 s, median solve 2.78 s), median solve 4.20 s,
