@@ -148,7 +148,7 @@ def test_refine_tol_defaults_per_vehicle_kind_and_refuses_a_bad_value_by_name():
     assert solver_settings("ariane-lfbb")["refine_tol"] == 2e-3
     assert solver_settings("shuttle")["refine_tol"] == 1e-3
     assert solver_settings("shuttle", refine_tol=5e-4)["refine_tol"] == 5e-4
-    for bad in (0.0, -1e-3, math.inf, math.nan, "1e-3"):
+    for bad in (0.0, -1e-3, math.inf, math.nan, "1e-3", True):
         with pytest.raises(ValueError, match="refine_tol"):
             solver_settings("ariane-lfbb", refine_tol=bad)
 

@@ -158,7 +158,7 @@ def solver_settings(vehicle, **overrides) -> dict:
     if s["refine_tol"] is None:
         s["refine_tol"] = 2e-3 if powered else 1e-3
     rt = s["refine_tol"]
-    if not (isinstance(rt, (int, float)) and math.isfinite(rt) and rt > 0.0):
+    if isinstance(rt, bool) or not (isinstance(rt, (int, float)) and math.isfinite(rt) and rt > 0.0):
         raise ValueError(f"refine_tol = {rt!r}: must be a finite number > 0 (a collocation residual, scaled "
                          "state units)")
     s["refine_tol"] = float(rt)
