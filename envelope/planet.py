@@ -55,6 +55,11 @@ class Planet:
         r = self.radius + h
         return self.mu / (r * r)
 
+    def specific_energy(self, V, h):
+        """Mechanical energy per unit mass V^2 / 2 - mu / (R + h) [J/kg] (kinetic plus inverse-square
+        potential; conserved in vacuum).  Floats, numpy arrays and CasADi symbols alike."""
+        return 0.5 * V * V - self.mu / (self.radius + h)
+
     def circular_speed(self, h):
         """Circular orbit speed sqrt(mu / (R + h)) [m/s] (vis-viva with a = r)."""
         return np.sqrt(self.mu / (self.radius + h))

@@ -69,7 +69,7 @@ def _vehicle(name):
 
 def _energy_momentum(tr, planet=EARTH):
     r = planet.radius + tr.h
-    E = 0.5 * tr.V**2 - planet.mu / r
+    E = planet.specific_energy(tr.V, tr.h)
     H = r * tr.V * np.cos(tr.gamma)
     return E, H
 

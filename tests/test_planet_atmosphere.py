@@ -63,6 +63,13 @@ def test_circular_speed_at_400_km():
     assert EARTH.circular_speed(400e3) == pytest.approx(7678.9, abs=0.1)
 
 
+def test_specific_energy_of_a_circular_orbit_is_minus_mu_over_2r():
+    # vis-viva with a = r: V^2/2 - mu/r = -mu/(2r); at rest on the ground -mu/R
+    r = EARTH.radius + 400e3
+    assert EARTH.specific_energy(EARTH.circular_speed(400e3), 400e3) == pytest.approx(-MU_EARTH / (2 * r), rel=1e-14)
+    assert EARTH.specific_energy(0.0, 0.0) == -MU_EARTH / EARTH.radius
+
+
 # --- thesis exponential ------------------------------------------------------------------------
 
 def test_thesis_scale_height_and_density_at_80_km():

@@ -183,9 +183,9 @@ def _entry_polar(problem, x) -> tuple[float, float, float]:
 
 def specific_energy(problem, V: float, h: float) -> float:
     """Mechanical energy per unit mass above the landing site [J/kg]: V^2 / 2 + mu / R - mu / (R + h)
-    (the planet of the problem's settings)."""
-    mu, R = float(problem.settings["planet_mu"]), float(problem.settings["planet_radius"])
-    return 0.5 * V * V + mu / R - mu / (R + h)
+    (``Planet.specific_energy`` less its value at rest on the ground; the problem's planet)."""
+    planet = problem.planet
+    return planet.specific_energy(V, h) - planet.specific_energy(0.0, 0.0)
 
 
 def neighbour_is_near(problem, arrays: dict, x0: np.ndarray, objective: str = "min") -> bool:

@@ -68,10 +68,9 @@ def precheck(vehicle, aero, atmosphere, planet, v0: float, h0: float) -> tuple[b
                       f"aerodynamic force at {V_land:g} m/s at most {F_aero / 1e3:.2f} kN")
             return False, reason, n
         return True, "", n
-    R, mu = planet.radius, planet.mu
     V_land = float(vehicle.landing.speed)
-    e0 = 0.5 * v0 * v0 - mu / (R + h0)
-    ef = 0.5 * V_land * V_land - mu / R
+    e0 = planet.specific_energy(v0, h0)
+    ef = planet.specific_energy(V_land, 0.0)
     n = {"specific_energy_entry": e0, "specific_energy_landing": ef}
     if e0 < ef:
         return False, (f"entry specific energy {e0:.6g} J/kg is below the landing energy {ef:.6g} J/kg "
