@@ -207,9 +207,22 @@ def test_resolve_reuses_the_nlp_and_a_near_neighbour_is_tried_first(booster):
 
 
 # ------------------------------------------------------------------------------------- glider
+def unlimited_shuttle():
+    """The shuttle with its limits off: this entry cannot land within the Orbiter's limits (2.5 g, 375 psf:
+    infeasible from two starts, tests/test_flyable.py), and these tests are of the formulation and its
+    verification, not of the limits."""
+    import tomllib
+    from importlib import resources
+
+    from aerokit.vehicle import vehicle_from_dict
+    data = tomllib.loads(resources.files("aerokit.vehicles").joinpath("shuttle.toml").read_text())
+    data["limits"] = {"enabled": False}
+    return vehicle_from_dict(data, source="test")
+
+
 @pytest.fixture(scope="module")
 def glider_max():
-    return solve_downrange("shuttle", 1000.0, -30.0, 80e3, "max")
+    return solve_downrange(unlimited_shuttle(), 1000.0, -30.0, 80e3, "max")
 
 
 def test_glider_point_mass_converges_and_verifies(glider_max):
@@ -229,9 +242,9 @@ def test_verification_detects_corrupted_controls(glider_max):
     s = glider_max
     bad = type(s)(**{**s.__dict__, "arrays": {k: v.copy() for k, v in s.arrays.items()}})
     bad.arrays["alpha"] = bad.arrays["alpha"] + math.radians(3.0)  # 3 deg more angle of attack throughout
-    ver = verify_solution(bad, with_bellman=False)
+    ver = verify_solution(bad, with_bellman=False, vehicle=unlimited_shuttle())
     assert not ver["passed"] and not ver["feasibility"]["passed"]
-    good = verify_solution(s, with_bellman=False)
+    good = verify_solution(s, with_bellman=False, vehicle=unlimited_shuttle())
     assert good["passed"]
 
 
@@ -241,7 +254,7 @@ def test_path_check_judges_the_ground_strictly_and_the_no_skip_cap_by_its_own_to
     from envelope.downrange.solution_checks import path_checks
 
     s = glider_max
-    prob = problem_for("shuttle", s.settings)
+    prob = problem_for(unlimited_shuttle(), s.settings)
     h_max = s.h0 + prob.settings.altitude_margin
     x0 = prob.entry_state(s.v0, math.radians(s.gamma0_deg), s.h0)
 

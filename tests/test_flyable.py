@@ -157,7 +157,7 @@ def test_each_shuttle_limit_is_respected_on_the_dense_replay(shuttle_limited, na
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["load_factor", "dynamic_pressure", "heat_rate", "glide_slope", "propellant_reserve",
-                                  "touchdown_attitude", "trim"])
+                                  "touchdown_attitude"])
 def test_each_booster_limit_is_respected_on_the_dense_replay(booster_limited, name):
     v = aerokit.load_vehicle("ariane-lfbb")
     _respected(booster_limited, name)

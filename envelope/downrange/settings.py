@@ -217,8 +217,12 @@ def _one_line(err: ValidationError) -> str:
 
 
 def default_trim(vehicle, model: str) -> str:
-    """"moment" for a vehicle with flap groups and its limits on, in a point-mass model; else "none"."""
-    return "moment" if vehicle.flaps and vehicle.limits.enabled and model != "pitch" else "none"
+    """"moment" for a glider with flap groups and its limits on, in the point-mass model; else "none".
+    Not yet the booster's default (docs/optimal-control.md): trimmed, ariane-lfbb 1000 m/s -30 deg min took
+    1509 iterations against 246 and failed the replay's trim check in its landing flip (Cm 0.18 left
+    between the nodes at 70 m/s, 2.3 km); ``trim="moment"`` selects it."""
+    return ("moment" if vehicle.flaps and vehicle.engine is None and vehicle.limits.enabled and model != "pitch"
+            else "none")
 
 
 def gimballed(vehicle, trim: str) -> bool:
