@@ -73,6 +73,7 @@ DESCRIPTIONS = {
     "Engine.mdot_min": "least propellant flow while burning",
     "Engine.mdot_max": "most propellant flow",
     "Engine.p_exit": "nozzle exit pressure",
+    "Engine.gimbal_max_deg": "largest engine gimbal angle (thrust vector control; the powered moment balance of trim)",
     "Reference.S_ref": "reference area of the coefficients",
     "Reference.l_ref": "reference length of the pitching moment",
     "Landing.speed": "speed at touchdown",
