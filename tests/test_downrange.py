@@ -277,7 +277,7 @@ def test_glider_pitch_model_is_selectable_and_solves_one_case():
     """The thesis's pitch-dynamics formulation (states q, alpha; controls the elevon rates) builds and
     IPOPT converges on one entry; its verification outcome is reported honestly (see the report: the
     open-loop replay of the fast pitch mode is not yet within tolerance)."""
-    s = solve_downrange("shuttle", 1000.0, -30.0, 80e3, "max", model="pitch", verify=False)
+    s = solve_downrange(unlimited_shuttle(), 1000.0, -30.0, 80e3, "max", model="pitch", verify=False)
     assert s.model == "pitch"
     assert s.verification["attempts"][-1]["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert s.status == "failed" and "not verified" in s.reason  # verify=False never claims "converged"
@@ -363,7 +363,7 @@ def test_refine_on_failure_refines_exactly_when_the_first_mesh_fails_its_verific
     -60 deg minimum (0.067 on one machine, 13.3 on another).  The glider maximum used here is stable to
     1e-5 across meshes and starts (docs/optimal-control.md)."""
     n = solver_settings("shuttle")["n_elements"]
-    s = solve_downrange("shuttle", 1000.0, -60.0, 80e3, "max", settings={"refine": "on-failure"})
+    s = solve_downrange(unlimited_shuttle(), 1000.0, -60.0, 80e3, "max", settings={"refine": "on-failure"})
     assert s.converged, s.reason
     ref = s.verification["refinement"]
     assert ref and ref[0]["n_elements"] == n and math.isfinite(ref[0]["max_error"]) and ref[0]["max_error"] >= 0.0
@@ -383,7 +383,7 @@ def test_a_retried_refinement_solve_counts_both_attempts(monkeypatch):
 
     from envelope.downrange.guess import simulated_guess
 
-    prob = problems.get_problem(aerokit.load_vehicle("shuttle"), solver_settings("shuttle", n_elements=8,
+    prob = problems.get_problem(unlimited_shuttle(), solver_settings(unlimited_shuttle(), n_elements=8,
                                 refine_rounds=1), LinearCoefficients(flap_groups=("elevon_inboard", "elevon_outboard")))
     x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)
     params = prob.parameters(x0, "max", 90e3)
