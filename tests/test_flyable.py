@@ -2,8 +2,9 @@
 the dense replay, trim by the moment balance, the pre-checks that make an entry state `infeasible` naming
 the limit that binds, and what a Solution records of the flight.
 
-The solves are slow (minutes each on a loaded 2-core machine): one shuttle and one booster solve with
-their built-in limits serve the per-limit tests, each test reading the dense replay's record of one limit.
+The solves are slow (minutes each on a loaded 2-core machine): one booster solve with its built-in limits
+serves the per-limit tests, each reading the dense replay's record of one limit; one shuttle entry that
+cannot land within the Orbiter's limits must come out infeasible, naming them.
 """
 
 from __future__ import annotations
@@ -138,21 +139,14 @@ def _respected(sol: Solution, name: str) -> dict:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["load_factor", "dynamic_pressure", "heat_rate", "alpha_range", "touchdown_gamma",
-                                  "touchdown_alpha", "trim"])
-def test_each_shuttle_limit_is_respected_on_the_dense_replay(shuttle_limited, name):
-    v = aerokit.load_vehicle("shuttle")
-    rec = _respected(shuttle_limited, name)
+def test_a_shuttle_entry_beyond_the_orbiters_limits_is_infeasible_naming_them(shuttle_limited):
+    """1000 m/s, -30 deg at 80 km: the vehicle falls ~40 km before the air carries it; the pull-out needs
+    more than 2.5 g or 375 psf (docs/results/limits.md).  Never a violating answer, never "failed"."""
     s = shuttle_limited
-    if name == "load_factor":
-        assert s.peak_load_factor <= v.limits.load_factor_max * (1 + path_limits.CHECK_TOL)
-    if name == "heat_rate":
-        assert s.peak_heat_rate <= v.limits.heat_rate_max * (1 + path_limits.CHECK_TOL)
-    if name == "alpha_range":
-        assert v.limits.alpha_min_deg - 0.5 <= s.alpha_min_deg <= s.alpha_max_deg <= v.limits.alpha_max_deg + 0.5
-    if name == "touchdown_gamma":
-        assert v.limits.touchdown_gamma_min_deg - 0.1 <= s.touchdown_gamma_deg <= v.limits.touchdown_gamma_max_deg + 0.1
-    assert rec["tolerance"] > 0.0
+    assert s.status == "infeasible", s.reason
+    binding = s.verification["binding"]
+    assert "load_factor" in binding or "dynamic_pressure" in binding
+    assert binding in s.reason and s.downrange_deg is None
 
 
 @pytest.mark.slow
@@ -172,11 +166,11 @@ def test_each_booster_limit_is_respected_on_the_dense_replay(booster_limited, na
 
 
 @pytest.mark.slow
-def test_a_solution_breaking_a_limit_fails_verification_naming_it(shuttle_limited):
+def test_a_solution_breaking_a_limit_fails_verification_naming_it(booster_limited):
     """The same answer checked against a vehicle whose load-factor limit is half the load it flew."""
-    s = shuttle_limited
+    s = booster_limited
     assert s.status == "converged", s.reason
-    tight = vehicle_from_dict(with_limits("shuttle", load_factor_max=0.5 * s.peak_load_factor), source="test")
+    tight = vehicle_from_dict(with_limits("ariane-lfbb", load_factor_max=0.5 * s.peak_load_factor), source="test")
     ver = verify_solution(dataclasses.replace(s, vehicle_hash=""), vehicle=tight, with_bellman=False)
     assert not ver["passed"]
     assert "load_factor" in ver["limits"]["failed"]
@@ -184,12 +178,11 @@ def test_a_solution_breaking_a_limit_fails_verification_naming_it(shuttle_limite
 
 
 @pytest.mark.slow
-def test_solutions_record_what_they_flew(shuttle_limited, booster_limited):
-    for s in (shuttle_limited, booster_limited):
-        assert s.status == "converged", s.reason
-        assert s.peak_load_factor > 0 and s.peak_dynamic_pressure > 0 and s.peak_heat_rate > 0
-        assert s.alpha_min_deg <= s.alpha_max_deg
-        assert set(s.active_limits) <= set(s.verification["limits"]["limits"])
-        json.loads(s.to_json())
-    assert booster_limited.propellant_left is not None and shuttle_limited.propellant_left is None
-    assert math.isfinite(booster_limited.touchdown_attitude_deg)
+def test_solutions_record_what_they_flew(booster_limited):
+    s = booster_limited
+    assert s.status == "converged", s.reason
+    assert s.peak_load_factor > 0 and s.peak_dynamic_pressure > 0 and s.peak_heat_rate > 0
+    assert s.alpha_min_deg <= s.alpha_max_deg
+    assert set(s.active_limits) <= set(s.verification["limits"]["limits"])
+    json.loads(s.to_json())
+    assert s.propellant_left is not None and math.isfinite(s.touchdown_attitude_deg)
