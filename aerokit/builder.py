@@ -15,17 +15,19 @@ import math
 import os
 import sys
 from dataclasses import dataclass, field
+from importlib import resources
 from typing import Any, Mapping
 
 import numpy as np
 
 from aerokit import bands as _bands
-from aerokit.blending import high_alpha_weight, regime_span, regime_weights
+from aerokit.blending import ContributionBlend, RegimeWeightsMemo, high_alpha_weight, regime_span
+from aerokit.cache import bounded_cache
 from aerokit.errors import GridError, MissingOutputError, RegistryError
 from aerokit.flow import FlightCondition, Flow
 from aerokit.method import Component, Contribution, Regime, check_contribution, check_outputs_agree, method_label
 from aerokit.registry import MethodRegistry, get_registry
-from aerokit.vehicle import Vehicle, load_vehicle
+from aerokit.vehicle import Vehicle, builtin_vehicles, load_vehicle
 
 #: the thesis's Mach grid (ch. 5): 0:0.05:1.5, 2:0.5:6, 7:1:10
 THESIS_MACH = np.concatenate([np.round(np.arange(0.0, 1.5001, 0.05), 10), np.arange(2.0, 6.01, 0.5), np.arange(7.0, 10.01, 1.0)])
@@ -121,18 +123,6 @@ class BuildResult:
     bands: dict[str, np.ndarray] = field(default_factory=dict)  # CL, CD, Cm -> half-width (aerokit.bands)
 
 
-def _blend_into(acc: dict[str, np.ndarray], wsum: dict[str, np.ndarray], key: str, mask: np.ndarray,
-                weight: np.ndarray, value: Any, n: int) -> None:
-    v = np.asarray(value, dtype=float)
-    if v.ndim == 0:
-        v = np.full(int(mask.sum()), float(v))
-    if key not in acc:
-        acc[key] = np.zeros(n)
-        wsum[key] = np.zeros(n)
-    acc[key][mask] += weight * v
-    wsum[key][mask] += weight
-
-
 def _subset_contribution(c: Contribution, index: np.ndarray) -> Contribution:
     """The contribution at some of its points: ``index`` is a boolean mask or an integer index array
     (the builder uses masks for regime subsets and index arrays to expand deflection-free results)."""
@@ -165,22 +155,22 @@ class _UpstreamView(Mapping):
 
 def _evaluate_component(comp: Component, sels, available, vehicle: Vehicle, flow: Flow,
                         upstream: Mapping[Component, Contribution], record: EvaluationRecord,
-                        registry: MethodRegistry) -> Contribution:
+                        registry: MethodRegistry, memo: RegimeWeightsMemo | None = None) -> Contribution:
     """One component on ``flow``: each available regime's method where its weight is non-zero, blended.
 
     Every result is checked against the plugin contract (``_run_method``) before it is blended, so a
-    broken method is named, with its plugin, where it broke the contract.
+    broken method is named, with its plugin, where it broke the contract.  A method that serves two
+    regimes runs once where both cover the same points (``evaluate`` is a function of its arguments, the
+    plugin contract).  ``memo``: the build's regime weights.
     """
     n = flow.size
     flap_groups = tuple(f.name for f in vehicle.flaps)
     bands = vehicle.aero.mach_bands
     comp_sel = record.selections.setdefault(comp.value, {})
-    weights = regime_weights(flow.mach_free, bands, available)
-    total = Contribution.zeros(n)
-    parts: dict[str, np.ndarray] = {}
-    outs: dict[str, np.ndarray] = {}
-    outs_w: dict[str, np.ndarray] = {}
+    weights = (memo or RegimeWeightsMemo())(flow, bands, available)
+    blend = ContributionBlend(n)
     given: list[tuple[str, set[str]]] = []  # (method label, its outputs)
+    ran: dict[int, tuple] = {}  # id(method) -> (mask, Mach it saw, its result) in this call
     for r in available:
         m = sels[r].method
         span = regime_span(bands, available, r)
@@ -190,7 +180,8 @@ def _evaluate_component(comp: Component, sels, available, vehicle: Vehicle, flow
         mask = weights[r] > 0.0
         if not mask.any():
             continue
-        sub = flow.subset(mask) if not mask.all() else flow
+        index = None if mask.all() else mask  # None: every point
+        sub = flow if index is None else flow.subset(mask)
         lo, hi = m.validity.mach
         clamped = np.clip(sub.mach_free, lo, hi)
         if np.any(clamped != sub.mach_free):
@@ -199,35 +190,27 @@ def _evaluate_component(comp: Component, sels, available, vehicle: Vehicle, flow
                     f"[{lo:g}, {hi:g}] for free-stream Mach {outside.min():g}..{outside.max():g}")
             if note not in record.clamps:
                 record.clamps.append(note)
-        up = upstream if mask.all() else _UpstreamView(upstream, mask)
+        up = upstream if index is None else _UpstreamView(upstream, mask)
         if _TRACE:
             sys.stderr.write(f"[aerokit trace] {comp.value}/{r.value}: {m.name} on {int(mask.sum())} points\n")
         plugin = registry.origin(m)
         producer = method_label(m, None, plugin)
         if producer not in record.producers.setdefault(comp.value, []):
             record.producers[comp.value].append(producer)
-        c = _run_method(m, r, plugin, vehicle, sub.with_mach(clamped), up, flap_groups, record)
+        prev = ran.get(id(m))
+        if prev is not None and np.array_equal(prev[0], mask) and np.array_equal(prev[1], clamped):
+            c = prev[2]  # the same method on the same points and Mach numbers: the same result
+        else:
+            c = _run_method(m, r, plugin, vehicle, sub.with_mach(clamped), up, flap_groups, record)
+            ran[id(m)] = (mask, clamped, c)
         given.append((method_label(m, r, plugin), set(c.outputs)))
-        w = weights[r][mask]
-        total.CN[mask] += w * c.CN
-        total.CA[mask] += w * c.CA
-        total.Cm[mask] += w * c.Cm
-        for k, v in c.drag_parts.items():
-            parts.setdefault(k, np.zeros(n))[mask] += w * v
-        for k, v in c.outputs.items():
-            _blend_into(outs, outs_w, k, mask, w, v, n)
+        blend.add(c, index, weights[r] if index is None else weights[r][mask])
         for note in c.notes:
             tagged = f"{comp.value}/{r.value} '{m.name}': {note}"
             if tagged not in record.notes:
                 record.notes.append(tagged)
     check_outputs_agree(comp, given, flap_groups)
-    for k in outs:
-        wk = outs_w[k]
-        # renormalise: an output given by only some regimes' methods is their weighted mean
-        outs[k] = np.where(wk > 0, outs[k] / np.where(wk > 0, wk, 1.0), np.nan)
-    total.drag_parts = parts
-    total.outputs = outs
-    return total
+    return blend.result()
 
 
 def _run_method(m, r: Regime, plugin: str, vehicle: Vehicle, flow: Flow, upstream: Mapping[Component, Contribution],
@@ -268,10 +251,10 @@ def evaluate_flow(
     n = flow.size
     upstream: dict[Component, Contribution] = {}
     upstream_base: dict[Component, Contribution] = {}
+    weights = RegimeWeightsMemo()
     accuracies: dict[Component, np.ndarray] = {}
     for comp in Component.order():
-        sels = {r: registry.select(comp, r, vehicle, methods) for r in Regime.order()}
-        available = [r for r in Regime.order() if sels[r].method is not None]
+        sels, available = registry.selections(comp, vehicle, methods)  # cached per vehicle and choices
         if not available:
             registered = any(registry.methods(comp, r) for r in Regime.order())
             if comp in (Component.FRICTION, Component.BODY) or (comp == Component.WING and vehicle.wing is not None):
@@ -281,20 +264,24 @@ def evaluate_flow(
                 )
             record.skipped[comp.value] = "no applicable method" if registered else "no method registered"
             continue
-        accuracies[comp] = _bands.component_accuracy(sels, available, flow.mach_free, vehicle.aero.mach_bands)
+        accuracies[comp] = _bands.component_accuracy(
+            sels, available, flow.mach_free, vehicle.aero.mach_bands,
+            weights=weights(flow, vehicle.aero.mach_bands, available))
         on_base = (base is not None and len(upstream_base) == len(upstream)
                    and not any(sels[r].method.uses_deflection for r in available))
         if on_base:
             if cache is not None and comp in cache:
                 cb = cache[comp]
             else:
-                cb = _evaluate_component(comp, sels, available, vehicle, base[0], upstream_base, record, registry)
+                cb = _evaluate_component(comp, sels, available, vehicle, base[0], upstream_base, record, registry,
+                                         weights)
                 if cache is not None:
                     cache[comp] = cb
             upstream_base[comp] = cb
             upstream[comp] = _subset_contribution(cb, base[1])
         else:
-            upstream[comp] = _evaluate_component(comp, sels, available, vehicle, flow, upstream, record, registry)
+            upstream[comp] = _evaluate_component(comp, sels, available, vehicle, flow, upstream, record, registry,
+                                                 weights)
 
     # ---- alpha blend: attached-flow build-up vs high angle of attack
     alpha = flow.alpha
@@ -330,8 +317,17 @@ def _wrap_alpha_rad(alpha_deg: np.ndarray) -> np.ndarray:
     return np.where(np.abs(a) <= math.pi, a, (a + math.pi) % (2 * math.pi) - math.pi)
 
 
+#: built-in vehicles by (name, file text): a call by name parses and validates the file once, not every time
+_BUILTINS = bounded_cache("aerokit.builder built-in vehicles", maxsize=16)
+
+
 def _resolve(vehicle: Vehicle | str) -> Vehicle:
-    return vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+    if isinstance(vehicle, Vehicle):
+        return vehicle
+    if isinstance(vehicle, str) and vehicle in builtin_vehicles():
+        text = resources.files("aerokit.vehicles").joinpath(f"{vehicle}.toml").read_text()
+        return _BUILTINS.get((vehicle, text), lambda: load_vehicle(vehicle))
+    return load_vehicle(vehicle)  # a file: read and checked on every call
 
 
 def build_table(
