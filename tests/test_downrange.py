@@ -333,7 +333,7 @@ def test_mesh_fallbacks_keep_the_best_verified_attempt(monkeypatch):
                         **self.base)
     monkeypatch.setattr(Attempt, "run", fake)
     sol = solve_downrange("shuttle", 1000.0, -30.0, 80e3, "min",
-                          settings={"mesh_fallbacks": [["touchdown", 0.0], ["touchdown", 0.3]]})
+                          settings={"mesh_fallbacks": [["touchdown", 0.0], ["touchdown", 0.3]], "portfolio": ["descent"]})
     assert calls == ["both", "touchdown", "touchdown"]
     assert sol.converged and sol.downrange_deg == 3.0  # the smaller verified minimum (2.0 failed)
     assert sol.iterations == 300 and sol.solve_seconds == 6.0

@@ -30,6 +30,10 @@ MODEL_POWERED = "local-horizontal"
 #: Glider default.  The pitch-dynamics formulation (thesis 7.3.1) is selectable with model="pitch".
 MODEL_GLIDER = "point-mass"
 ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
+#: Default portfolio of starts per kind (envelope.downrange.portfolio; chosen by measuring, see
+#: docs/optimal-control.md "Portfolio of starts").
+PORTFOLIO_POWERED = ("descent", "glide-then-burn")
+PORTFOLIO_GLIDER = ("descent", "best-ld")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
 DERIVED = ("model_kind", "state_names", "control_names", "versions")
 
@@ -126,6 +130,11 @@ class SolverSettings(BaseModel):
     path_cap_tol: Real = Field(100.0, ge=0.0)  # above h_max = h0 + altitude_margin (a modelling bound, not the ground)
     control_bound_rtol: Real = Field(0.05, ge=0.0)
     model: Literal["local-horizontal", "point-mass", "pitch"]
+    # portfolio of starts (envelope.downrange.portfolio; issue 14): the guess families solved, each to a
+    # verified answer, the best of which is returned (a neighbour given as guess= is one more start);
+    # names from guess_families.FAMILIES of the vehicle kind, or "mesh" (the first fallback mesh, from the
+    # simulated descent).  Default per kind in for_vehicle (measured there: cost against improvement).
+    portfolio: tuple[str, ...]
     # ---- derived (``for_vehicle``) ----------------------------------------------------------------
     model_kind: Literal["booster", "glider"]
     state_names: list[str]
@@ -170,11 +179,13 @@ class SolverSettings(BaseModel):
         values = dict(model=MODEL_POWERED if powered else MODEL_GLIDER,
                       mesh_cluster_ends="touchdown" if powered else "both",
                       mesh_fallbacks=[("both", 0.6)] if powered else [("touchdown", 0.0)],
-                      refine_tol=2e-3 if powered else 1e-3)
+                      refine_tol=2e-3 if powered else 1e-3,
+                      portfolio=PORTFOLIO_POWERED if powered else PORTFOLIO_GLIDER)
         values.update({k: val for k, val in overrides.items() if val is not None or k not in values})
         if values["model"] not in ALLOWED_MODELS[powered]:
             raise ValueError(f"model = {values['model']!r} for vehicle {v.name!r} "
                              f"({'powered' if powered else 'glider'}): allowed {ALLOWED_MODELS[powered]}")
+        _check_portfolio(values["portfolio"], powered)
         states, controls = state_control_names(v, values["model"])
         import aerokit
 
@@ -191,6 +202,18 @@ class SolverSettings(BaseModel):
     def store_key(self) -> dict:
         """The JSON-able dict the store keys a solve by (``model_dump(mode="json")``)."""
         return self.model_dump(mode="json")
+
+
+def _check_portfolio(names, powered: bool) -> None:
+    """One line naming the bad entry of a portfolio (the families of the vehicle kind, or "mesh")."""
+    from envelope.downrange.guess_families import FAMILIES
+
+    allowed = FAMILIES["booster" if powered else "glider"] + ("mesh",)
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"solver_settings: portfolio = {names!r}: a list of names from {list(allowed)}")
+    bad = [n for n in names if n not in allowed]
+    if bad or len(set(names)) != len(names):
+        raise ValueError(f"solver_settings: portfolio = {list(names)!r}: each once, from {list(allowed)}")
 
 
 def _one_line(err: ValidationError) -> str:

@@ -72,31 +72,9 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     if not ok:
         return Solution(status="infeasible", reason=f"pre-check: {reason}", verification={"precheck": numbers},
                         **base)
-    first = Attempt(v, s, aero_model, entry, guess, base, numbers).run(verify)
-    if first.converged or not verify or not s.mesh_fallbacks:
-        return first
-    # multi-start over discretisations: the same problem on the fallback meshes (settings
-    # "mesh_fallbacks"); the best verified answer wins, every attempt is recorded
-    tried = [first]
-    for ends, clustering in s.mesh_fallbacks:
-        s_alt = s.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering), mesh_fallbacks=[]))
-        tried.append(Attempt(v, s_alt, aero_model, entry, guess, base, numbers).run(verify))  # base: the requested
-    return _best(tried, objective, base["settings"])                                           # settings (store key)
+    from envelope.downrange.portfolio import solve_portfolio  # the starts (issue 14); it imports Attempt
 
-
-def _best(tried: list, objective: str, settings: dict) -> Solution:
-    """The attempt with the best verified downrange (else the first), carrying the work of all."""
-    conv = [t for t in tried if t.converged]
-    sign = 1.0 if objective == "max" else -1.0
-    best = max(conv, key=lambda t: sign * t.downrange_deg) if conv else tried[0]
-    summary = [{"mesh_cluster_ends": t.verification.get("mesh_cluster_ends"), "status": t.status,
-                "reason": t.reason, "downrange_deg": t.downrange_deg, "iterations": int(t.iterations),
-                "solve_seconds": float(t.solve_seconds)} for t in tried]
-    best.verification["mesh_attempts"] = summary
-    best.iterations = int(sum(t.iterations for t in tried))
-    best.solve_seconds = float(sum(t.solve_seconds for t in tried))
-    best.settings = settings
-    return best
+    return solve_portfolio(v, s, aero_model, entry, guess, base, numbers, verify)
 
 
 @dataclass(frozen=True)

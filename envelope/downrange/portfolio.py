@@ -1,0 +1,138 @@
+"""The portfolio of starts: a plain ``solve_downrange`` returns the best verified answer of several.
+
+The downrange problems have nearby local optima and the start decides which one IPOPT finds (issue 14:
+``solve_downrange("ariane-lfbb", 1000, -30, 80e3, "max")`` 475.8 km from the simulated descent, 522.8 km
+continued from the 100 m/s maximum, both verified).  So one solve runs, in a fixed order, one ``Attempt``
+(``solve``: first solve, mesh refinement, verification with Bellman repair) per start:
+
+1. the neighbour given as ``guess=`` (continuation; a sweep passes its nearest solved neighbour);
+2. each guess family of ``SolverSettings.portfolio`` (``guess_families``), in the order given;
+3. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
+
+Every start of one mesh solves the same cached NLP (``problems.cache``; the entry state and objective
+are NLP parameters), so the portfolio costs solves, not builds; the mesh variant builds its NLP once per
+process.  The answer is the best verified downrange; ties keep the earlier start (deterministic).  When
+no start is verified the fallback meshes are solved as before (``mesh_attempts``).  The answer's
+``verification["portfolio"]`` records every start (label, status, downrange, work), the distinct
+verified local optima (``optima_deg``: equal within ``OPTIMA_RTOL``), their relative ``spread`` and the
+winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
+"""
+
+from __future__ import annotations
+
+
+from envelope.downrange.guess import neighbour_guess
+from envelope.downrange.guess_families import family_guess
+from envelope.downrange.solve import Attempt
+from envelope.solution import Solution
+
+#: Two verified answers closer than this (relative) are one local optimum.
+OPTIMA_RTOL = 1e-3
+#: How ``verification["attempts"]`` names a start (the default descent kept its name).
+ATTEMPT_LABELS = {"descent": "simulated descent"}
+#: The portfolio entry that is a mesh variant, not a guess family.
+MESH_START = "mesh"
+
+
+class NotApplicable(Exception):
+    """A start whose guess family does not apply to this problem (``family_guess`` returned None)."""
+
+
+class StartAttempt(Attempt):
+    """An ``Attempt`` whose first solve starts from one guess only, made by ``start = (label, maker)``
+    with ``maker(problem, x0) -> Guess | None`` (no fallback guess: the portfolio's other starts are
+    the alternatives); ``run`` raises ``NotApplicable`` when the maker gives no guess."""
+
+    def __init__(self, *args, start: tuple[str, object]):
+        super().__init__(*args)
+        self.start_label, self.make_guess = start
+
+    def _first_solve(self):
+        g = self.make_guess(self.problem, self.x0)
+        if g is None:
+            raise NotApplicable(self.start_label)
+        r = self._solve(self.params, g)
+        return r, [{"guess": ATTEMPT_LABELS.get(self.start_label, self.start_label), "status": r.status, "iterations": int(r.iterations),
+                    "solve_seconds": float(r.solve_seconds)}]
+
+
+def _mesh_variant(settings, ends: str, clustering: float):
+    return settings.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering),
+                                           mesh_fallbacks=[]))
+
+
+def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck: dict, verify: bool) -> Solution:
+    """The best verified answer of the portfolio's starts (module docstring).  ``settings`` the typed
+    ``SolverSettings``, ``entry`` a ``solve.Entry``, ``guess`` a neighbour's arrays or None, ``base``
+    the Solution fields of the request, ``precheck`` the pre-check's numbers."""
+    shared = settings.model_copy(update=dict(portfolio=()))  # one cached NLP whatever the portfolio
+    args = (vehicle, shared, aero, entry, None, base, precheck)
+    tried: list[tuple[str, Solution]] = []
+    starts = _starts(settings, guess)
+    for label, make in starts if verify else starts[:1]:  # unverified answers cannot be ranked
+        if label == MESH_START:
+            if settings.mesh_fallbacks:
+                alt = _mesh_variant(shared, *settings.mesh_fallbacks[0])
+                tried.append((label, Attempt(vehicle, alt, *args[2:]).run(verify)))
+            continue
+        try:
+            tried.append((label, StartAttempt(*args, start=(label, make)).run(verify)))
+        except NotApplicable:
+            continue
+    if not tried:  # no family applies (e.g. the pitch model): the solver's own guesses
+        tried.append(("descent", Attempt(vehicle, shared, aero, entry, guess, base, precheck).run(verify)))
+    if verify and settings.mesh_fallbacks and not any(s.converged for _, s in tried):
+        for ends, clustering in settings.mesh_fallbacks:
+            alt = _mesh_variant(shared, ends, clustering)
+            tried.append((f"{MESH_START} {ends} {clustering:g}",
+                          Attempt(vehicle, alt, aero, entry, guess, base, precheck).run(verify)))
+    best = _best(tried, entry.objective, base["settings"])
+    best.build_seconds = float(sum(s.build_seconds for _, s in tried))
+    return best
+
+
+def _starts(settings, guess: dict | None) -> list[tuple[str, object]]:
+    """(label, guess maker) of every start, in the portfolio's order (module docstring)."""
+    out: list[tuple[str, object]] = []
+    if guess is not None:
+        out.append(("neighbour", lambda prob, x0: neighbour_guess(prob, guess, x0)))
+    for name in settings.portfolio:
+        out.append((name, None if name == MESH_START else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
+    return out
+
+
+def distinct_optima(values: list[float], rtol: float = OPTIMA_RTOL) -> list[float]:
+    """The sorted values with those within ``rtol`` (relative to the larger magnitude) of the previous
+    kept one merged: the distinct local optima of a set of verified answers."""
+    out: list[float] = []
+    for x in sorted(values):
+        if not out or abs(x - out[-1]) > rtol * max(abs(x), abs(out[-1]), 1e-12):
+            out.append(x)
+    return out
+
+
+def _best(tried: list[tuple[str, Solution]], objective: str, settings: dict) -> Solution:
+    """The start with the best verified downrange (ties: the earlier; none verified: the first),
+    carrying the work of all and the portfolio record."""
+    sign = 1.0 if objective == "max" else -1.0
+    verified = [(i, s) for i, (_, s) in enumerate(tried) if s.converged and s.downrange_deg is not None]
+    if verified:
+        i_best = max(verified, key=lambda p: (sign * p[1].downrange_deg, -p[0]))[0]
+    else:
+        i_best = 0
+    label, best = tried[i_best]
+    values = [s.downrange_deg for _, s in verified]
+    optima = distinct_optima(values)
+    spread = (max(values) - min(values)) / abs(best.downrange_deg) if len(values) > 1 and best.downrange_deg else 0.0
+    best.verification["portfolio"] = {
+        "starts": [{"start": lab, "status": s.status, "downrange_deg": s.downrange_deg, "iterations": int(s.iterations),
+                    "solve_seconds": float(s.solve_seconds)} for lab, s in tried],
+        "optima_deg": optima, "spread": float(spread), "best_start": label if verified else None}
+    best.verification["mesh_attempts"] = [
+        {"mesh_cluster_ends": s.verification.get("mesh_cluster_ends"), "status": s.status, "reason": s.reason,
+         "downrange_deg": s.downrange_deg, "iterations": int(s.iterations), "solve_seconds": float(s.solve_seconds)}
+        for lab, s in tried if lab.startswith(MESH_START) or lab == tried[0][0]]
+    best.iterations = int(sum(s.iterations for _, s in tried))
+    best.solve_seconds = float(sum(s.solve_seconds for _, s in tried))
+    best.settings = settings
+    return best
