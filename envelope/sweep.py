@@ -39,6 +39,7 @@ import numpy as np
 from envelope import entry_limits
 from envelope.bisection import Bisection, bisections
 from envelope.executors import SweepError, make_executor
+from envelope.improve import Improvement, improve as improve_cases
 from envelope.outputs import path_under, safe_name
 from envelope.progress import Progress
 from envelope.solution import Solution
@@ -274,6 +275,7 @@ def generate(
     *,
     solver: Callable[..., Solution] | None = None,
     refine: bool | dict | Bisection | None = None,
+    improve: bool | dict | Improvement | None = None,
     connect_timeout: float = 10.0,
     worker_timeout: float = 60.0,
     claim_timeout: float = 600.0,
@@ -295,6 +297,11 @@ def generate(
     None / False (default: no bisection), True (default tolerances), a dict of ``Bisection`` settings
     (``rel_tol``, ``abs_tol_km``, ``max_levels``) or a ``Bisection``.  The new states are solved like the
     grid (continuation from the nearest solved neighbour, stored one by one, resumable).
+    ``improve``: after the grid (and its bisection), re-solve every case from each solved neighbour and
+    from the cases of every failed physical bound until nothing improves (``envelope.improve``,
+    ``envelope.consistency``): True, False, a dict of ``Improvement`` settings (``rtol``, ``max_passes``)
+    or an ``Improvement``; None (default): on for the default solver, off for a custom ``solver`` (the
+    test stand-ins' answers do not depend on the start, and their calls are what those tests count).
     ``connect_timeout``: seconds to reach a Dask scheduler; ``worker_timeout``: seconds a Dask cluster
     may have no worker before the sweep fails; ``claim_timeout``: seconds without heartbeat after which
     another sweep's claim on a row is taken over (on this host, a dead process's claims at once).
@@ -307,6 +314,7 @@ def generate(
     v0s, gammas, h0s, objectives = _grids(v0, gamma0_deg, h0, objectives, workers, dict(
         connect_timeout=connect_timeout, worker_timeout=worker_timeout, claim_timeout=claim_timeout))
     tol = Bisection.of(refine)
+    better = Improvement.of(solver is None if improve is None else improve)
     v = aerokit.load_vehicle(vehicle)
     vehicle_ref = vehicle_reference(vehicle, v)
     settings = solver_settings(v, **(settings or {}))
@@ -328,6 +336,9 @@ def generate(
             run.solve(chains, v.name)
             record = None if tol is None else _bisect(run, task, points, dict(v0=v0s, gamma0_deg=gammas, h0=h0s),
                                                       objectives, tol, v.name)
+            if better is not None:
+                keys = {(*p, o): task(p, o).key for p in points for o in objectives}
+                improve_cases(_Improver(run, lambda c, key: Task(vehicle_ref, *c, key)), keys, better, v.name)
             sols = [s for s in (run.get(task(p, o).key) for p in points for o in objectives) if s is not None]
     finally:
         ex.close()
@@ -377,6 +388,34 @@ class _Run:
         if key not in self.cache:
             self.cache[key] = self.db.get(key)
         return self.cache[key]
+
+
+class _Improver:
+    """What ``envelope.improve`` needs of a sweep: the stored rows, and re-solves on its executor (the
+    default solver with an empty portfolio: the neighbour's trajectory is the one start)."""
+
+    def __init__(self, run: _Run, task_of: Callable[[tuple, str], Task]):
+        self.run, self.task_of = run, task_of
+        self.settings = {**run.settings, "portfolio": []}
+
+    def get(self, key: str) -> Solution | None:
+        return self.run.get(key)
+
+    def put(self, key: str, sol: Solution) -> None:
+        self.run.db.put(key, sol)
+        self.run.cache[key] = sol
+
+    def capacity(self) -> int:
+        return self.run.ex.capacity()
+
+    def submit(self, case: tuple, key: str, neighbour: Solution):
+        return self.run.ex.submit(_run_task, self.task_of(case, key), _guess_from(neighbour), self.settings,
+                                  self.run.solver)
+
+    def wait(self, futures: list) -> set:
+        done = self.run.ex.wait_any(futures, timeout=POLL_S)
+        self.run.ex.check()
+        return done
 
 
 #: A bisection that still adds states after this many rounds is stopped (each round adds at least one
