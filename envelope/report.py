@@ -121,6 +121,27 @@ def _verification_markdown(env) -> list[str]:
             f"- verified: {sum(s.verified for s in ver)} of {len(ver)} converged solutions\n"]
 
 
+def best_answers_markdown(env) -> list[str]:
+    """Issue 14: the portfolio of starts of each solve, the sweep's improvement pass and the physical
+    consistency checks (``envelope.downrange.portfolio``, ``envelope.improve``, ``envelope.consistency``)."""
+    from envelope import consistency, improve
+
+    ports = [p for s in env.solutions if (p := s.verification.get("portfolio_of_first_solve")
+                                          or s.verification.get("portfolio"))]
+    lines = ["## Best answers: starts, improvement, consistency\n"]
+    if ports:
+        starts = [len(p["starts"]) for p in ports]
+        multi = [p for p in ports if len(p.get("optima_deg") or []) > 1]
+        spread = max((p.get("spread") or 0.0) for p in ports)
+        lines.append(f"- portfolio of starts: {len(ports)} solve(s), median {np.median(starts):g} start(s) per "
+                     f"solve; {len(multi)} found more than one verified local optimum (largest spread "
+                     f"{100 * spread:.1f} %)")
+    lines += improve.summary_markdown(env.solutions)
+    lines.append("- physical consistency (docs/optimal-control.md, \"Consistency checks\"):")
+    lines += ["  " + line for line in consistency.summary_markdown(consistency.check(env.solutions))]
+    return lines + [""]
+
+
 #: What the report says about the contour figures.
 CONTOUR_NOTE = ("`contour_h*`: min and max downrange over entry speed and angle per entry altitude, as "
                 "`Envelope.contains` interpolates them (linear on the triangulation of the solved entry states "
@@ -144,6 +165,7 @@ def write_outputs(env, out_dir: str | Path) -> list[Path]:
     if comp:
         report += ["## Beside the thesis (ch. 8)\n", THESIS_NOTE, comp]
     report += _verification_markdown(env)
+    report += best_answers_markdown(env)
     report.append("## Figures\n")
     report.append(CONTOUR_NOTE)
     report += [f"- `{f.name}`" for f in files if f.suffix == ".png"]
