@@ -2,6 +2,7 @@
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_downrange.py [--vehicles ariane-lfbb shuttle]
         [--v0 10 100 1000 5000] [--gamma0 0 -30 -60 -90] [--objectives min max] [--json out.json]
+        [--portfolio descent glide-then-burn ...]
 
 For each vehicle: every (v0, gamma0, objective) at h0 = 80 km, solved in continuation order (per
 gamma0 and objective, increasing v0, each solve warm-started from the previous converged one, as
@@ -10,6 +11,12 @@ vehicle the counts converged / verified / infeasible / failed, the median and ma
 (IPOPT seconds of all solves of a case: first solve, mesh refinement, Bellman repair and fallback
 meshes; NLP build and verification excluded), and our min / max downrange [deg] beside the
 thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg).
+
+The portfolio of starts (issue 14, ``SolverSettings.portfolio``; ``--portfolio`` overrides the
+vehicle's default, ``--portfolio descent`` is the single start of the sessions below) is part of every
+figure: each case prints its starts and wall time, each vehicle the median starts per solve, the median
+wall per solve and per start, and how many solves found more than one verified optimum.  Not yet
+measured on a quiet machine (the known cases one by one on the loaded one: docs/optimal-control.md).
 
 Measured 2026-12-12, fourth session (booster refine_tol 2e-3; a maximum continues from a neighbour
 within 2x in specific energy; both vehicles in one process, nothing else running):
@@ -50,7 +57,7 @@ from envelope.downrange import solve_downrange
 from envelope.thesis import THESIS_TABLE_8_1_MIN_DEG, THESIS_TABLE_8_6_MAX_DEG, THESIS_V0
 
 
-def run(vehicle, v0s, gammas, objectives, out):
+def run(vehicle, v0s, gammas, objectives, out, portfolio=None):
     sols = {}
     for g in gammas:
         for obj in objectives:
@@ -58,23 +65,29 @@ def run(vehicle, v0s, gammas, objectives, out):
             for v0 in sorted(v0s):
                 t0 = time.perf_counter()
                 guess = prev.arrays if prev is not None and prev.converged else None
-                s = solve_downrange(vehicle, v0, g, 80e3, obj, guess=guess)
+                s = solve_downrange(vehicle, v0, g, 80e3, obj, guess=guess,
+                                    settings=None if portfolio is None else {"portfolio": portfolio})
                 wall = time.perf_counter() - t0
+                port = s.verification.get("portfolio") or {}
+                starts, optima = len(port.get("starts", [])), len(port.get("optima_deg") or [])
                 sols[(g, v0, obj)] = s
                 prev = s
                 fe = (s.verification.get("feasibility") or {}).get("downrange_rel_error")
                 be = (s.verification.get("bellman") or {}).get("downrange_rel_error")
                 dr = "-" if s.downrange_deg is None else f"{s.downrange_deg:.4f}"
                 print(f"{vehicle:12s} v0 {v0:6g} gamma0 {g:4g} {obj}: {s.status:10s} dr {dr:>8s} deg it {s.iterations:5d} "
-                      f"solve {s.solve_seconds:6.1f}s wall {wall:6.1f}s feas {fe} bellman {be} | {s.reason[:160]}", flush=True)
+                      f"solve {s.solve_seconds:6.1f}s wall {wall:6.1f}s starts {starts} optima {optima} best "
+                      f"{port.get('best_start')} feas {fe} bellman {be} | {s.reason[:160]}", flush=True)
                 out.append({"vehicle": vehicle, "v0": v0, "gamma0_deg": g, "objective": obj, "status": s.status,
                             "reason": s.reason, "downrange_deg": s.downrange_deg, "tf": s.tf, "iterations": s.iterations,
                             "solve_seconds": s.solve_seconds, "wall_seconds": wall, "feasibility_error": fe,
-                            "bellman_error": be, "active_bounds": s.active_bounds, "verified": s.verified})
+                            "bellman_error": be, "active_bounds": s.active_bounds, "verified": s.verified,
+                            "starts": starts, "optima": optima, "best_start": port.get("best_start"),
+                            "start_downrange_deg": [x["downrange_deg"] for x in port.get("starts", [])]})
     return sols
 
 
-def summary(vehicle, sols):
+def summary(vehicle, sols, out):
     c = {"converged": 0, "verified": 0, "infeasible": 0, "failed": 0}
     for s in sols.values():
         c[s.status] += 1
@@ -83,6 +96,13 @@ def summary(vehicle, sols):
     print(f"\n== {vehicle}: {len(sols)} cases: converged {c['converged']} verified {c['verified']} "
           f"infeasible {c['infeasible']} failed {c['failed']}; solve time median "
           f"{np.median(times) if times else float('nan'):.2f} s, max {max(times) if times else float('nan'):.2f} s")
+    walls = [r["wall_seconds"] for r in out if r["vehicle"] == vehicle and r["starts"]]
+    starts = [r["starts"] for r in out if r["vehicle"] == vehicle and r["starts"]]
+    if walls:
+        multi = sum(r["optima"] > 1 for r in out if r["vehicle"] == vehicle)
+        print(f"   portfolio: median {np.median(starts):g} starts per solve, wall per solve median "
+              f"{np.median(walls):.1f} s, per start {np.median(np.array(walls) / np.array(starts)):.1f} s; "
+              f"{multi} solve(s) found more than one verified optimum")
     for title, obj, table in (("Table 8.1 min downrange [deg] ours / thesis", "min", THESIS_TABLE_8_1_MIN_DEG),
                               ("Table 8.6 max downrange [deg] ours / thesis", "max", THESIS_TABLE_8_6_MAX_DEG)):
         print(f"\n{title}\n  gamma0 (ours) | " + " | ".join(f"{v:g} m/s" for v in THESIS_V0))
@@ -103,11 +123,12 @@ def main(argv=None):
     ap.add_argument("--gamma0", nargs="+", type=float, default=[0.0, -30.0, -60.0, -90.0])
     ap.add_argument("--objectives", nargs="+", default=["min", "max"])
     ap.add_argument("--json", default=None)
+    ap.add_argument("--portfolio", nargs="+", default=None, help="starts (default: the vehicle's)")
     a = ap.parse_args(argv)
     out = []
     for veh in a.vehicles:
-        sols = run(veh, a.v0, a.gamma0, a.objectives, out)
-        summary(veh, sols)
+        sols = run(veh, a.v0, a.gamma0, a.objectives, out, a.portfolio)
+        summary(veh, sols, out)
         if a.json:
             with open(a.json, "w") as fh:
                 json.dump(out, fh, indent=1, default=str)

@@ -276,9 +276,7 @@ def generate(
     solver: Callable[..., Solution] | None = None,
     refine: bool | dict | Bisection | None = None,
     improve: bool | dict | Improvement | None = None,
-    connect_timeout: float = 10.0,
-    worker_timeout: float = 60.0,
-    claim_timeout: float = 600.0,
+    connect_timeout: float = 10.0, worker_timeout: float = 60.0, claim_timeout: float = 600.0,
 ):
     """Sweep entry states; return an :class:`envelope.region.Envelope`.
 
@@ -297,11 +295,8 @@ def generate(
     None / False (default: no bisection), True (default tolerances), a dict of ``Bisection`` settings
     (``rel_tol``, ``abs_tol_km``, ``max_levels``) or a ``Bisection``.  The new states are solved like the
     grid (continuation from the nearest solved neighbour, stored one by one, resumable).
-    ``improve``: after the grid (and its bisection), re-solve every case from each solved neighbour and
-    from the cases of every failed physical bound until nothing improves (``envelope.improve``,
-    ``envelope.consistency``): True, False, a dict of ``Improvement`` settings (``rtol``, ``max_passes``)
-    or an ``Improvement``; None (default): on for the default solver, off for a custom ``solver`` (the
-    test stand-ins' answers do not depend on the start, and their calls are what those tests count).
+    ``improve``: then re-solve cases from their neighbours to a fixed point (``envelope.improve``): True,
+    False, a dict (``rtol``, ``max_passes``) or an ``Improvement``; None: on unless ``solver`` is given.
     ``connect_timeout``: seconds to reach a Dask scheduler; ``worker_timeout``: seconds a Dask cluster
     may have no worker before the sweep fails; ``claim_timeout``: seconds without heartbeat after which
     another sweep's claim on a row is taken over (on this host, a dead process's claims at once).
@@ -313,8 +308,7 @@ def generate(
 
     v0s, gammas, h0s, objectives = _grids(v0, gamma0_deg, h0, objectives, workers, dict(
         connect_timeout=connect_timeout, worker_timeout=worker_timeout, claim_timeout=claim_timeout))
-    tol = Bisection.of(refine)
-    better = Improvement.of(solver is None if improve is None else improve)
+    tol, better = Bisection.of(refine), Improvement.of(solver is None if improve is None else improve)
     v = aerokit.load_vehicle(vehicle)
     vehicle_ref = vehicle_reference(vehicle, v)
     settings = solver_settings(v, **(settings or {}))
@@ -325,8 +319,7 @@ def generate(
     def task(p: Point, o: str) -> Task:
         return Task(vehicle_ref, p[0], p[1], p[2], o, solve_key(v.hash, t_hash, *p, o, key_settings))
 
-    points = [point_of(s, g, h) for h in h0s for g in sorted(gammas, reverse=True) for s in v0s]
-    chains = [[task(p, o) for p in points[i:i + len(v0s)]] for i in range(0, len(points), len(v0s)) for o in objectives]
+    points, chains = _chains(task, v0s, gammas, h0s, objectives)
     t_start = time.perf_counter()
     ex = make_executor(executor, workers, connect_timeout, worker_timeout)
     try:
@@ -334,11 +327,8 @@ def generate(
             run = _Run(db, ex, solver, settings, claim_timeout, partial(_failed, v, t_hash, settings), v.hash,
                        retry_failed, progress, on_solution)
             run.solve(chains, v.name)
-            record = None if tol is None else _bisect(run, task, points, dict(v0=v0s, gamma0_deg=gammas, h0=h0s),
-                                                      objectives, tol, v.name)
-            if better is not None:
-                keys = {(*p, o): task(p, o).key for p in points for o in objectives}
-                improve_cases(_Improver(run, lambda c, key: Task(vehicle_ref, *c, key)), keys, better, v.name)
+            record = _after_grid(run, task, points, dict(v0=v0s, gamma0_deg=gammas, h0=h0s), objectives, tol, better,
+                                 v.name)
             sols = [s for s in (run.get(task(p, o).key) for p in points for o in objectives) if s is not None]
     finally:
         ex.close()
@@ -388,6 +378,24 @@ class _Run:
         if key not in self.cache:
             self.cache[key] = self.db.get(key)
         return self.cache[key]
+
+
+def _chains(task, v0s, gammas, h0s, objectives) -> tuple[list[Point], list[list[Task]]]:
+    """The grid's points and its chains (per h0, gamma0 (descending) and objective, increasing v0)."""
+    points = [point_of(s, g, h) for h in h0s for g in sorted(gammas, reverse=True) for s in v0s]
+    return points, [[task(p, o) for p in points[i:i + len(v0s)]] for i in range(0, len(points), len(v0s))
+                    for o in objectives]
+
+
+def _after_grid(run: _Run, task: Callable[[Point, str], Task], points: list[Point], base: dict,
+                objectives: Sequence[str], tol: Bisection | None, better: Improvement | None, label: str) -> dict | None:
+    """The bisection (``points`` extended in place; its record returned) and then the improvement pass."""
+    record = None if tol is None else _bisect(run, task, points, base, objectives, tol, label)
+    if better is not None:
+        keys = {(*p, o): task(p, o).key for p in points for o in objectives}
+        ref = task(points[0], objectives[0]).vehicle
+        improve_cases(_Improver(run, lambda c, key: Task(ref, *c, key)), keys, better, label)
+    return record
 
 
 class _Improver:

@@ -26,9 +26,9 @@ ANSWERS = {"neighbour": ("converged", 2.0), "descent": ("converged", 1.0), "glid
 
 def test_portfolio_defaults_per_kind_and_bad_entries_are_named():
     assert solver_settings("ariane-lfbb")["portfolio"][0] == "descent"
-    assert set(solver_settings("shuttle")["portfolio"]) <= set(FAMILIES["glider"])
+    assert {n.partition("@")[0] for n in solver_settings("shuttle")["portfolio"]} <= set(FAMILIES["glider"])
     assert solver_settings("shuttle", portfolio=["best-ld", "mesh"])["portfolio"] == ["best-ld", "mesh"]
-    for bad in (["boost-glide"], ["descent", "descent"], "descent", [3]):  # a booster family for the glider, ...
+    for bad in (["boost-glide"], ["descent", "descent"], "descent", [3], ["descent@longest"]):  # a booster family for the glider, ...
         with pytest.raises(ValueError, match="portfolio") as err:
             solver_settings("shuttle", portfolio=bad)
         assert "\n" not in str(err.value)
@@ -67,6 +67,15 @@ def test_the_answer_is_at_least_as_good_as_every_verified_start_and_all_are_reco
         assert p["optima_deg"] == [1.0, 2.0, 2.5, 3.0] and p["spread"] == pytest.approx(2.0 / abs(sol.downrange_deg))
         assert sol.iterations == 10 * 6 and sol.solve_seconds == 6.0  # the work of every start
         assert sol.settings == solver_settings("ariane-lfbb", portfolio=names)  # the requested settings
+
+
+def test_a_start_qualified_by_an_objective_runs_for_that_objective_only(stand_in_attempts):
+    names = ["descent", "glide-then-burn@max", "mesh@min"]
+    for objective, expected in (("max", ["descent", "glide-then-burn"]), ("min", ["descent", "mesh"])):
+        stand_in_attempts.clear()
+        sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, objective, settings={"portfolio": names})
+        assert stand_in_attempts == expected
+        assert [s["start"] for s in sol.verification["portfolio"]["starts"]] == expected
 
 
 def test_without_verification_one_start_is_solved(stand_in_attempts):

@@ -57,7 +57,8 @@ N_LINE = 30
 
 
 def family_guess(problem, x0: np.ndarray, family: str) -> Guess | None:
-    """The guess of ``family`` (module docstring) for entry state x0, or None when it does not apply."""
+    """The guess of ``family`` (module docstring) for entry state x0, or None when it does not apply
+    (another vehicle kind, the pitch model, a failed propagation)."""
     kind = "booster" if problem.model == "local-horizontal" else "glider"
     if family not in FAMILIES[kind]:
         return None

@@ -9,6 +9,9 @@ continued from the 100 m/s maximum, both verified).  So one solve runs, in a fix
 2. each guess family of ``SolverSettings.portfolio`` (``guess_families``), in the order given;
 3. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
 
+An entry ``"name@min"`` or ``"name@max"`` is a start for that objective only (the glides are starts for
+the longest flights; measured: docs/optimal-control.md, "Portfolio of starts").
+
 Every start of one mesh solves the same cached NLP (``problems.cache``; the entry state and objective
 are NLP parameters), so the portfolio costs solves, not builds; the mesh variant builds its NLP once per
 process.  The answer is the best verified downrange; ties keep the earlier start (deterministic).  When
@@ -68,7 +71,7 @@ def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck:
     shared = settings.model_copy(update=dict(portfolio=()))  # one cached NLP whatever the portfolio
     args = (vehicle, shared, aero, entry, None, base, precheck)
     tried: list[tuple[str, Solution]] = []
-    starts = _starts(settings, guess)
+    starts = _starts(settings, guess, entry.objective)
     for label, make in starts if verify else starts[:1]:  # unverified answers cannot be ranked
         if label == MESH_START:
             if settings.mesh_fallbacks:
@@ -91,12 +94,16 @@ def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck:
     return best
 
 
-def _starts(settings, guess: dict | None) -> list[tuple[str, object]]:
-    """(label, guess maker) of every start, in the portfolio's order (module docstring)."""
+def _starts(settings, guess: dict | None, objective: str) -> list[tuple[str, object]]:
+    """(label, guess maker) of every start for ``objective``, in the portfolio's order (module
+    docstring); an entry "name@min" / "name@max" is a start for that objective only."""
     out: list[tuple[str, object]] = []
     if guess is not None:
         out.append(("neighbour", lambda prob, x0: neighbour_guess(prob, guess, x0)))
-    for name in settings.portfolio:
+    for entry in settings.portfolio:
+        name, _, only = entry.partition("@")
+        if only and only != objective:
+            continue
         out.append((name, None if name == MESH_START else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
     return out
 

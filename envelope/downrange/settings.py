@@ -30,10 +30,15 @@ MODEL_POWERED = "local-horizontal"
 #: Glider default.  The pitch-dynamics formulation (thesis 7.3.1) is selectable with model="pitch".
 MODEL_GLIDER = "point-mass"
 ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
-#: Default portfolio of starts per kind (envelope.downrange.portfolio; chosen by measuring, see
-#: docs/optimal-control.md "Portfolio of starts").
-PORTFOLIO_POWERED = ("descent", "glide-then-burn")
-PORTFOLIO_GLIDER = ("descent", "best-ld")
+#: Default portfolio of starts per kind (envelope.downrange.portfolio; docs/optimal-control.md
+#: "Portfolio of starts").  Measured on main with the vehicle limits, every start of 7 cases: booster
+#: maxima, the best start was glide-then-burn (1000 m/s -30 deg: 509.6 km, descent 475.8) or burn-early
+#: (1000/-60: 400.6 against the fallback mesh's 382.5; 100/-30: 355.1 against 341.7), the mesh variant
+#: never; booster minimum 1000/-30: the mesh variant 23.8 km against 24.5, burn-early 24.8; glider
+#: maximum 1000/-60: every start 195.8 km (spread 3e-13), so one start; glider minimum 100/-60:
+#: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.
+PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "mesh@min")
+PORTFOLIO_GLIDER = ("descent", "high-drag@min")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
 DERIVED = ("model_kind", "state_names", "control_names", "versions")
 
@@ -133,7 +138,7 @@ class SolverSettings(BaseModel):
     # portfolio of starts (envelope.downrange.portfolio; issue 14): the guess families solved, each to a
     # verified answer, the best of which is returned (a neighbour given as guess= is one more start);
     # names from guess_families.FAMILIES of the vehicle kind, or "mesh" (the first fallback mesh, from the
-    # simulated descent).  Default per kind in for_vehicle (measured there: cost against improvement).
+    # simulated descent); "name@min" / "name@max": for that objective only.  Defaults PORTFOLIO_*.
     portfolio: tuple[str, ...]
     # ---- derived (``for_vehicle``) ----------------------------------------------------------------
     model_kind: Literal["booster", "glider"]
@@ -211,9 +216,10 @@ def _check_portfolio(names, powered: bool) -> None:
     allowed = FAMILIES["booster" if powered else "glider"] + ("mesh",)
     if isinstance(names, str) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"solver_settings: portfolio = {names!r}: a list of names from {list(allowed)}")
-    bad = [n for n in names if n not in allowed]
+    bad = [n for n in names if n.partition("@")[0] not in allowed or n.partition("@")[2] not in ("", "min", "max")]
     if bad or len(set(names)) != len(names):
-        raise ValueError(f"solver_settings: portfolio = {list(names)!r}: each once, from {list(allowed)}")
+        raise ValueError(f"solver_settings: portfolio = {list(names)!r}: each once, from {list(allowed)}, "
+                         "optionally with @min or @max")
 
 
 def _one_line(err: ValidationError) -> str:
