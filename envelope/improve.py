@@ -50,24 +50,21 @@ class Improvement:
     rtol: float = IMPROVE_RTOL
     max_passes: int = MAX_PASSES
 
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.rtol < 1.0) or isinstance(self.max_passes, bool) or not isinstance(self.max_passes, int) \
+                or self.max_passes < 1:
+            raise ValueError(f"improve rtol = {self.rtol!r}, max_passes = {self.max_passes!r}: need 0 <= rtol < 1 "
+                             "and a whole number max_passes >= 1")
+
     @classmethod
     def of(cls, value) -> "Improvement | None":
         """None / False: off; True: defaults; a dict of the fields; an Improvement."""
-        if value is None or value is False:
-            return None
-        if value is True:
-            return cls()
-        if isinstance(value, cls):
-            return value
-        if isinstance(value, dict):
-            unknown = sorted(set(value) - {"rtol", "max_passes"})
-            if unknown:
-                raise ValueError(f"improve: unknown keys {unknown}; allowed: ['max_passes', 'rtol']")
-            out = cls(**value)
-            if not (0.0 <= out.rtol < 1.0) or not (isinstance(out.max_passes, int) and out.max_passes >= 1):
-                raise ValueError(f"improve = {value!r}: need 0 <= rtol < 1 and an integer max_passes >= 1")
-            return out
-        raise ValueError(f"improve = {value!r}: allowed None, True, False, a dict of rtol / max_passes")
+        if value is None or value is False or isinstance(value, cls):
+            return value or None
+        settings = {} if value is True else value
+        if not isinstance(settings, dict) or set(settings) - {"rtol", "max_passes"}:
+            raise ValueError(f"improve = {value!r}: allowed None, True, False, a dict of rtol / max_passes")
+        return cls(**settings)
 
 
 def neighbour_pairs(cases: Iterable[Case]) -> list[tuple[Case, Case]]:
