@@ -166,7 +166,8 @@ def _fold(run, keys, case: Case, nb: Case, new: Solution | None, tol: Improvemen
         improved[case] = improved.get(case, 0.0) + gain
         keep = new
         keep.settings = old.settings
-        keep.verification["portfolio_of_first_solve"] = old.verification.get("portfolio")
+        keep.verification["portfolio_of_first_solve"] = (old.verification.get("portfolio_of_first_solve")
+                                                         or old.verification.get("portfolio"))
     else:
         keep = old
     keep.verification["improvement"] = record

@@ -400,11 +400,12 @@ def _after_grid(run: _Run, task: Callable[[Point, str], Task], points: list[Poin
 
 class _Improver:
     """What ``envelope.improve`` needs of a sweep: the stored rows, and re-solves on its executor (the
-    default solver with an empty portfolio: the neighbour's trajectory is the one start)."""
+    default solver with an empty portfolio and no fallback meshes: the neighbour's trajectory is the one
+    start)."""
 
     def __init__(self, run: _Run, task_of: Callable[[tuple, str], Task]):
         self.run, self.task_of = run, task_of
-        self.settings = {**run.settings, "portfolio": []}
+        self.settings = {**run.settings, "portfolio": [], "mesh_fallbacks": []}
 
     def get(self, key: str) -> Solution | None:
         return self.run.get(key)

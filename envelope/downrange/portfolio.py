@@ -61,14 +61,15 @@ class StartAttempt(Attempt):
 
 def _mesh_variant(settings, ends: str, clustering: float):
     return settings.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering),
-                                           mesh_fallbacks=[]))
+                                           mesh_fallbacks=[], portfolio=()))
 
 
 def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck: dict, verify: bool) -> Solution:
     """The best verified answer of the portfolio's starts (module docstring).  ``settings`` the typed
     ``SolverSettings``, ``entry`` a ``solve.Entry``, ``guess`` a neighbour's arrays or None, ``base``
     the Solution fields of the request, ``precheck`` the pre-check's numbers."""
-    shared = settings.model_copy(update=dict(portfolio=()))  # one cached NLP whatever the portfolio
+    shared = _mesh_variant(settings, settings.mesh_cluster_ends, settings.mesh_clustering)  # one cached NLP
+    # per mesh, whatever the portfolio and the fallback meshes (settings that do not change the NLP)
     args = (vehicle, shared, aero, entry, None, base, precheck)
     tried: list[tuple[str, Solution]] = []
     starts = _starts(settings, guess, entry.objective)
