@@ -39,6 +39,7 @@ import numpy as np
 from envelope import entry_limits
 from envelope.bisection import Bisection, bisections
 from envelope.executors import SweepError, make_executor
+from envelope.improve import Improvement, improve as improve_cases
 from envelope.outputs import path_under, safe_name
 from envelope.progress import Progress
 from envelope.solution import Solution
@@ -274,9 +275,8 @@ def generate(
     *,
     solver: Callable[..., Solution] | None = None,
     refine: bool | dict | Bisection | None = None,
-    connect_timeout: float = 10.0,
-    worker_timeout: float = 60.0,
-    claim_timeout: float = 600.0,
+    improve: bool | dict | Improvement | None = None,
+    connect_timeout: float = 10.0, worker_timeout: float = 60.0, claim_timeout: float = 600.0,
 ):
     """Sweep entry states; return an :class:`envelope.region.Envelope`.
 
@@ -295,6 +295,8 @@ def generate(
     None / False (default: no bisection), True (default tolerances), a dict of ``Bisection`` settings
     (``rel_tol``, ``abs_tol_km``, ``max_levels``) or a ``Bisection``.  The new states are solved like the
     grid (continuation from the nearest solved neighbour, stored one by one, resumable).
+    ``improve``: then re-solve cases from their neighbours to a fixed point (``envelope.improve``): True,
+    False, a dict (``rtol``, ``max_passes``) or an ``Improvement``; None: on unless ``solver`` is given.
     ``connect_timeout``: seconds to reach a Dask scheduler; ``worker_timeout``: seconds a Dask cluster
     may have no worker before the sweep fails; ``claim_timeout``: seconds without heartbeat after which
     another sweep's claim on a row is taken over (on this host, a dead process's claims at once).
@@ -306,7 +308,7 @@ def generate(
 
     v0s, gammas, h0s, objectives = _grids(v0, gamma0_deg, h0, objectives, workers, dict(
         connect_timeout=connect_timeout, worker_timeout=worker_timeout, claim_timeout=claim_timeout))
-    tol = Bisection.of(refine)
+    tol, better = Bisection.of(refine), Improvement.of(solver is None if improve is None else improve)
     v = aerokit.load_vehicle(vehicle)
     vehicle_ref = vehicle_reference(vehicle, v)
     settings = solver_settings(v, **(settings or {}))
@@ -317,8 +319,7 @@ def generate(
     def task(p: Point, o: str) -> Task:
         return Task(vehicle_ref, p[0], p[1], p[2], o, solve_key(v.hash, t_hash, *p, o, key_settings))
 
-    points = [point_of(s, g, h) for h in h0s for g in sorted(gammas, reverse=True) for s in v0s]
-    chains = [[task(p, o) for p in points[i:i + len(v0s)]] for i in range(0, len(points), len(v0s)) for o in objectives]
+    points, chains = _chains(task, v0s, gammas, h0s, objectives)
     t_start = time.perf_counter()
     ex = make_executor(executor, workers, connect_timeout, worker_timeout)
     try:
@@ -326,8 +327,8 @@ def generate(
             run = _Run(db, ex, solver, settings, claim_timeout, partial(_failed, v, t_hash, settings), v.hash,
                        retry_failed, progress, on_solution)
             run.solve(chains, v.name)
-            record = None if tol is None else _bisect(run, task, points, dict(v0=v0s, gamma0_deg=gammas, h0=h0s),
-                                                      objectives, tol, v.name)
+            record = _after_grid(run, task, points, dict(v0=v0s, gamma0_deg=gammas, h0=h0s), objectives, tol, better,
+                                 v.name)
             sols = [s for s in (run.get(task(p, o).key) for p in points for o in objectives) if s is not None]
     finally:
         ex.close()
@@ -377,6 +378,53 @@ class _Run:
         if key not in self.cache:
             self.cache[key] = self.db.get(key)
         return self.cache[key]
+
+
+def _chains(task, v0s, gammas, h0s, objectives) -> tuple[list[Point], list[list[Task]]]:
+    """The grid's points and its chains (per h0, gamma0 (descending) and objective, increasing v0)."""
+    points = [point_of(s, g, h) for h in h0s for g in sorted(gammas, reverse=True) for s in v0s]
+    return points, [[task(p, o) for p in points[i:i + len(v0s)]] for i in range(0, len(points), len(v0s))
+                    for o in objectives]
+
+
+def _after_grid(run: _Run, task: Callable[[Point, str], Task], points: list[Point], base: dict,
+                objectives: Sequence[str], tol: Bisection | None, better: Improvement | None, label: str) -> dict | None:
+    """The bisection (``points`` extended in place; its record returned) and then the improvement pass."""
+    record = None if tol is None else _bisect(run, task, points, base, objectives, tol, label)
+    if better is not None:
+        keys = {(*p, o): task(p, o).key for p in points for o in objectives}
+        ref = task(points[0], objectives[0]).vehicle
+        improve_cases(_Improver(run, lambda c, key: Task(ref, *c, key)), keys, better, label)
+    return record
+
+
+class _Improver:
+    """What ``envelope.improve`` needs of a sweep: the stored rows, and re-solves on its executor (the
+    default solver with an empty portfolio and no fallback meshes: the neighbour's trajectory is the one
+    start)."""
+
+    def __init__(self, run: _Run, task_of: Callable[[tuple, str], Task]):
+        self.run, self.task_of = run, task_of
+        self.settings = {**run.settings, "portfolio": [], "mesh_fallbacks": []}
+
+    def get(self, key: str) -> Solution | None:
+        return self.run.get(key)
+
+    def put(self, key: str, sol: Solution) -> None:
+        self.run.db.put(key, sol)
+        self.run.cache[key] = sol
+
+    def capacity(self) -> int:
+        return self.run.ex.capacity()
+
+    def submit(self, case: tuple, key: str, neighbour: Solution):
+        return self.run.ex.submit(_run_task, self.task_of(case, key), _guess_from(neighbour), self.settings,
+                                  self.run.solver)
+
+    def wait(self, futures: list) -> set:
+        done = self.run.ex.wait_any(futures, timeout=POLL_S)
+        self.run.ex.check()
+        return done
 
 
 #: A bisection that still adds states after this many rounds is stopped (each round adds at least one

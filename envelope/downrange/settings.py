@@ -30,6 +30,15 @@ MODEL_POWERED = "local-horizontal"
 #: Glider default.  The pitch-dynamics formulation (thesis 7.3.1) is selectable with model="pitch".
 MODEL_GLIDER = "point-mass"
 ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
+#: Default portfolio of starts per kind (envelope.downrange.portfolio; docs/optimal-control.md
+#: "Portfolio of starts").  Measured on main with the vehicle limits, every start of 7 cases: booster
+#: maxima, the best start was glide-then-burn (1000 m/s -30 deg: 509.6 km, descent 475.8) or burn-early
+#: (1000/-60: 400.6 against the fallback mesh's 382.5; 100/-30: 355.1 against 341.7), the mesh variant
+#: never; booster minimum 1000/-30: the mesh variant 23.8 km against 24.5, burn-early 24.8; glider
+#: maximum 1000/-60: every start 195.8 km (spread 3e-13), so one start; glider minimum 100/-60:
+#: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.
+PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "mesh@min")
+PORTFOLIO_GLIDER = ("descent", "high-drag@min")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
 DERIVED = ("model_kind", "state_names", "control_names", "versions")
 
@@ -132,6 +141,11 @@ class SolverSettings(BaseModel):
     # thesis).  Default "moment" for a vehicle with flap groups and its limits on, in the point-mass
     # models; the pitch model balances its moment in its own dynamics (dq/dt = M / I_yy).
     trim: Literal["moment", "none"]
+    # portfolio of starts (envelope.downrange.portfolio; issue 14): the guess families solved, each to a
+    # verified answer, the best of which is returned (a neighbour given as guess= is one more start);
+    # names from guess_families.FAMILIES of the vehicle kind, or "mesh" (the first fallback mesh, from the
+    # simulated descent); "name@min" / "name@max": for that objective only.  Defaults PORTFOLIO_*.
+    portfolio: tuple[str, ...]
     # ---- derived (``for_vehicle``) ----------------------------------------------------------------
     model_kind: Literal["booster", "glider"]
     state_names: list[str]
@@ -176,7 +190,8 @@ class SolverSettings(BaseModel):
         values = dict(model=MODEL_POWERED if powered else MODEL_GLIDER,
                       mesh_cluster_ends="touchdown" if powered else "both",
                       mesh_fallbacks=[("both", 0.6)] if powered else [("touchdown", 0.0)],
-                      refine_tol=2e-3 if powered else 1e-3)
+                      refine_tol=2e-3 if powered else 1e-3,
+                      portfolio=PORTFOLIO_POWERED if powered else PORTFOLIO_GLIDER)
         values.update({k: val for k, val in overrides.items() if val is not None or k not in values})
         if values["model"] not in ALLOWED_MODELS[powered]:
             raise ValueError(f"model = {values['model']!r} for vehicle {v.name!r} "
@@ -186,6 +201,7 @@ class SolverSettings(BaseModel):
         if values["trim"] == "moment" and (not v.flaps or values["model"] == "pitch"):
             raise ValueError(f"solver_settings: trim = 'moment' needs flap groups and a point-mass model; vehicle "
                              f"{v.name!r} has {len(v.flaps or ())} flap group(s), model {values['model']!r}")
+        _check_portfolio(values["portfolio"], powered)
         states, controls = state_control_names(v, values["model"], values["trim"])
         import aerokit
 
@@ -202,6 +218,19 @@ class SolverSettings(BaseModel):
     def store_key(self) -> dict:
         """The JSON-able dict the store keys a solve by (``model_dump(mode="json")``)."""
         return self.model_dump(mode="json")
+
+
+def _check_portfolio(names, powered: bool) -> None:
+    """One line naming the bad entry of a portfolio (the families of the vehicle kind, or "mesh")."""
+    from envelope.downrange.guess_families import FAMILIES
+
+    allowed = FAMILIES["booster" if powered else "glider"] + ("mesh",)
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"solver_settings: portfolio = {names!r}: a list of names from {list(allowed)}")
+    bad = [n for n in names if n.partition("@")[0] not in allowed or n.partition("@")[2] not in ("", "min", "max")]
+    if bad or len(set(names)) != len(names):
+        raise ValueError(f"solver_settings: portfolio = {list(names)!r}: each once, from {list(allowed)}, "
+                         "optionally with @min or @max")
 
 
 def _one_line(err: ValidationError) -> str:

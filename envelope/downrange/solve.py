@@ -5,8 +5,10 @@ pre-check may prove infeasibility without IPOPT (``precheck``); otherwise an ``A
 configured mesh (and, when it gives no verified answer, one per fallback mesh) fetches the cached NLP
 (``problems.cache``), sets the entry state and objective sign as NLP parameters, solves from the
 guesses (``guess``), refines the mesh, verifies the answer (``solution_checks``: replay, Bellman,
-path) and repairs it once when Bellman finds a better tail.  The best verified attempt wins; every
-attempt's work is counted.
+path, limits) and repairs it once when Bellman finds a better tail.  The starts are a portfolio
+(``portfolio``): the best verified attempt wins; every attempt's work is counted.  An entry state no
+start solves, from which at least ``CONFIRMING_STARTS`` different starts end in IPOPT's local
+infeasibility, is "infeasible", naming the limit that binds.
 """
 
 from __future__ import annotations
@@ -76,31 +78,9 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     if not ok:
         return Solution(status="infeasible", reason=f"pre-check: {reason}",
                         verification={"precheck": numbers, "binding": numbers.get("binding", "pre-check")}, **base)
-    first = Attempt(v, s, aero_model, entry, guess, base, numbers).run(verify)
-    if first.converged or first.status == "infeasible" or not verify or not s.mesh_fallbacks:
-        return first  # another mesh does not cure an infeasibility confirmed from two starts
-    # multi-start over discretisations: the same problem on the fallback meshes (settings
-    # "mesh_fallbacks"); the best verified answer wins, every attempt is recorded
-    tried = [first]
-    for ends, clustering in s.mesh_fallbacks:
-        s_alt = s.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering), mesh_fallbacks=[]))
-        tried.append(Attempt(v, s_alt, aero_model, entry, guess, base, numbers).run(verify))  # base: the requested
-    return _best(tried, objective, base["settings"])                                           # settings (store key)
+    from envelope.downrange.portfolio import solve_portfolio  # the starts (issue 14); it imports Attempt
 
-
-def _best(tried: list, objective: str, settings: dict) -> Solution:
-    """The attempt with the best verified downrange (else the first), carrying the work of all."""
-    conv = [t for t in tried if t.converged]
-    sign = 1.0 if objective == "max" else -1.0
-    best = max(conv, key=lambda t: sign * t.downrange_deg) if conv else tried[0]
-    summary = [{"mesh_cluster_ends": t.verification.get("mesh_cluster_ends"), "status": t.status,
-                "reason": t.reason, "downrange_deg": t.downrange_deg, "iterations": int(t.iterations),
-                "solve_seconds": float(t.solve_seconds)} for t in tried]
-    best.verification["mesh_attempts"] = summary
-    best.iterations = int(sum(t.iterations for t in tried))
-    best.solve_seconds = float(sum(t.solve_seconds for t in tried))
-    best.settings = settings
-    return best
+    return solve_portfolio(v, s, aero_model, entry, guess, base, numbers, verify)
 
 
 @dataclass(frozen=True)
@@ -156,6 +136,23 @@ def _binding(worst: list[dict]) -> str:
     if names:
         return "+".join(names)
     return f"other ({worst[0]['constraint']})" if worst else "other"
+
+
+def _tried(attempts: list[dict]) -> str:
+    return ", ".join(f"{a['guess']}: {a['status']} after {a['iterations']} iterations" for a in attempts)
+
+
+def _named(worst: list[dict]) -> str:
+    return "; largest violation " + ", ".join(f"{w['constraint']} ({w['violation']:.3g})" for w in worst[:2]) \
+        if worst else ""
+
+
+def infeasible_reason(binds: str, attempts: list[dict], worst: list[dict]) -> str:
+    """The reason of an entry state IPOPT finds locally infeasible from the starts in ``attempts``
+    ({"guess", "status", "iterations"}), naming what binds and the largest violations ``worst``."""
+    n = sum(a["status"] in INFEASIBLE_STATUSES for a in attempts)
+    return (f"{binds}: IPOPT reports local infeasibility from {n} different starts (not a proof; "
+            f"{_tried(attempts)}){_named(worst)}")
 
 
 class Attempt:
@@ -285,18 +282,16 @@ class Attempt:
         return dict(self.numbers, refinement=self.refinement, mesh=[float(x) for x in res.mesh])
 
     def _not_converged(self, res, attempts) -> Solution:
-        tried = ", ".join(f"{a['guess']}: {a['status']} after {a['iterations']} iterations" for a in attempts)
         worst = self._worst_constraints(res)
         self.numbers["largest_violations"] = worst[:8]
-        named = "; largest violation " + ", ".join(f"{w['constraint']} ({w['violation']:.3g})" for w in worst[:2]) \
-            if worst else ""
         infeasible = [a for a in attempts if a["status"] in INFEASIBLE_STATUSES]
+        if infeasible:  # what binds, for this start's record and for a portfolio confirming it
+            self.numbers["binding"] = _binding(worst)
         if len(infeasible) >= CONFIRMING_STARTS:
-            binds = _binding(worst)
-            self.numbers["binding"] = binds
-            return self._solution("infeasible", f"{binds}: IPOPT reports local infeasibility from {len(infeasible)} "
-                                  f"different starts (not a proof; {tried}){named}", self.numbers, res, trajectory=False)
-        return self._solution("failed", f"IPOPT did not converge ({tried}){named}", self.numbers, res, trajectory=False)
+            return self._solution("infeasible", infeasible_reason(self.numbers["binding"], attempts, worst),
+                                  self.numbers, res, trajectory=False)
+        return self._solution("failed", f"IPOPT did not converge ({_tried(attempts)}){_named(worst)}", self.numbers,
+                              res, trajectory=False)
 
     def _worst_constraints(self, res) -> list[dict]:
         """The constraints of largest scaled violation at IPOPT's last point (the limit rows named by
