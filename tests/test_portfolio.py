@@ -83,6 +83,57 @@ def test_without_verification_one_start_is_solved(stand_in_attempts):
     assert stand_in_attempts == ["descent"]
 
 
+def _ipopt_answers(monkeypatch, answers: dict):
+    """Attempt.run replaced: ``answers[label]`` is "infeasible" (IPOPT's local infeasibility, no
+    trajectory, the binding limit recorded as Attempt records it) or a verified downrange [deg]; the
+    (label, expect_infeasible) of the runs, in order."""
+    calls = []
+
+    def run(self, verify):
+        label = getattr(self, "start_label", "mesh")
+        calls.append((label, getattr(self, "expect_infeasible", False)))
+        a = answers[label]
+        if a == "infeasible":
+            ver = {"attempts": [{"guess": label, "status": "Infeasible_Problem_Detected", "iterations": 7,
+                                 "solve_seconds": 1.0}], "binding": "load_factor+dynamic_pressure",
+                   "largest_violations": [{"constraint": "V_final", "violation": 3.0}]}
+            return Solution(status="failed", reason="IPOPT did not converge", iterations=7, solve_seconds=1.0,
+                            verification=ver, **self.base)
+        return Solution(status="converged", reason=label, downrange_deg=a, iterations=10, solve_seconds=1.0,
+                        arrays={"t": np.array([0.0, 1.0])}, verification={"passed": True}, **self.base)
+
+    monkeypatch.setattr(Attempt, "run", run)
+    return calls
+
+
+def test_two_starts_ending_infeasible_confirm_each_other_and_name_the_binding_limit(monkeypatch):
+    """Issue 13 item 5 with the portfolio: the starts are each other's second start; a confirmed
+    infeasibility is "infeasible" naming the limit, and no fallback mesh is tried (another mesh does
+    not cure it) nor the confirming start."""
+    calls = _ipopt_answers(monkeypatch, {"descent": "infeasible", "high-drag": "infeasible", "mesh": 1.0})
+    sol = solve_downrange("shuttle", 1000.0, -30.0, 80e3, "min", settings={"portfolio": ["descent", "high-drag"]})
+    assert [c for c, _ in calls] == ["descent", "high-drag"]
+    assert sol.status == "infeasible" and sol.downrange_deg is None
+    assert sol.reason.startswith("load_factor+dynamic_pressure: IPOPT reports local infeasibility from 2 different")
+    assert sol.verification["binding"] == "load_factor+dynamic_pressure" and sol.iterations == 14
+
+
+@pytest.mark.parametrize("confirming, status", [("infeasible", "infeasible"), (4.0, "converged")])
+def test_a_lone_start_ending_infeasible_is_confirmed_or_refuted_by_the_alternative_descent(monkeypatch, confirming,
+                                                                                            status):
+    """A portfolio of one start: its local infeasibility needs a second, different start (the alternative
+    descent, solved expecting infeasibility), which either confirms it or finds the answer."""
+    calls = _ipopt_answers(monkeypatch, {"descent": "infeasible", "alternative descent": confirming})
+    sol = solve_downrange("shuttle", 1000.0, -30.0, 80e3, "max", settings={"portfolio": ["descent"],
+                                                                           "mesh_fallbacks": []})
+    assert calls == [("descent", False), ("alternative descent", True)]
+    assert sol.status == status, sol.reason
+    if status == "infeasible":
+        assert "from 2 different starts" in sol.reason and "alternative descent" in sol.reason
+    else:
+        assert sol.downrange_deg == 4.0 and sol.verification["portfolio"]["best_start"] == "alternative descent"
+
+
 @given(st.lists(st.floats(-1e3, 1e3), max_size=30))
 def test_distinct_optima_merge_only_answers_within_the_tolerance(values):
     out = distinct_optima(values)

@@ -119,8 +119,8 @@ class ElementReplay:
         found = self._grids.get(taus)
         if found is None:
             tag = "" if taus == (1.0,) else f"_grid{len(taus)}"
-            found = tuple(ca.integrator(f"replay_{name}{tag}", "cvodes", self._dae, 0.0, list(taus), {**self._tol, **opts})
-                          for name, opts in (("adams", NONSTIFF), ("bdf", STIFF)))
+            found = tuple(ca.integrator(f"replay_{name}{tag}", "cvodes", self._dae, 0.0, list(taus),
+                                        {**self._tol, **opts}) for name, opts in (("adams", NONSTIFF), ("bdf", STIFF)))
             found = self._grids.setdefault(taus, found)
         return found
 

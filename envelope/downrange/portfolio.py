@@ -125,7 +125,8 @@ def _confirmation(tried: list, confirm) -> int | None:
     if any(s.arrays for _, s in tried):
         return None
     counts = [_ends_infeasible(s) for _, s in tried]
-    confirmed_before = any(a["guess"] == CONFIRMING_START[0] for _, s in tried for a in s.verification.get("attempts", []))
+    confirmed_before = any(a["guess"] == CONFIRMING_START[0]
+                           for _, s in tried for a in s.verification.get("attempts", []))
     if 0 < sum(counts) < CONFIRMING_STARTS and all(counts) and not confirmed_before:
         try:
             tried.append((CONFIRMING_START[0], confirm()))
