@@ -21,6 +21,7 @@ from envelope.downrange.precheck import booster_thrust_to_weight
 from envelope.dynamics import G0, local_horizontal, pitch_point_mass, point_mass
 from envelope.atmosphere import get_atmosphere
 from envelope.planet import EARTH
+from solve_options import ONE_START, unlimited_shuttle
 
 
 # ------------------------------------------------------------------------------------- cheap checks
@@ -120,7 +121,7 @@ def test_clustered_mesh_shrinks_toward_touchdown():
 # ------------------------------------------------------------------------------------- booster solves
 @pytest.fixture(scope="module")
 def booster():
-    return {(v0, obj): solve_downrange("ariane-lfbb", v0, -30.0, 80e3, obj)
+    return {(v0, obj): solve_downrange("ariane-lfbb", v0, -30.0, 80e3, obj, settings=ONE_START)
             for v0 in (100.0, 1000.0) for obj in ("min", "max")}
 
 
@@ -207,19 +208,6 @@ def test_resolve_reuses_the_nlp_and_a_near_neighbour_is_tried_first(booster):
 
 
 # ------------------------------------------------------------------------------------- glider
-def unlimited_shuttle():
-    """The shuttle with its limits off: this entry cannot land within the Orbiter's limits (2.5 g, 375 psf:
-    infeasible from two starts, tests/test_flyable.py), and these tests are of the formulation and its
-    verification, not of the limits."""
-    import tomllib
-    from importlib import resources
-
-    from aerokit.vehicle import vehicle_from_dict
-    data = tomllib.loads(resources.files("aerokit.vehicles").joinpath("shuttle.toml").read_text())
-    data["limits"] = {"enabled": False}
-    return vehicle_from_dict(data, source="test")
-
-
 @pytest.fixture(scope="module")
 def glider_max():
     return solve_downrange(unlimited_shuttle(), 1000.0, -30.0, 80e3, "max")

@@ -24,6 +24,7 @@ from envelope.downrange import path_limits, problems, solve_downrange, verify_so
 from envelope.solution import Solution
 from envelope.report import COLUMNS, csv_text, flown_columns
 
+from solve_options import ONE_START
 from test_limits import with_limits
 
 #: sea-level density of the US 1976 atmosphere [kg/m^3]
@@ -126,7 +127,8 @@ def shuttle_limited():
 
 @pytest.fixture(scope="module")
 def booster_limited():
-    return solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "min")
+    # the subject is the limits, not the portfolio: one start
+    return solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "min", settings=ONE_START)
 
 
 def _respected(sol: Solution, name: str) -> dict:

@@ -14,6 +14,7 @@ from aerokit.jsbsim import FT, IN, LB, SLUG_FT2, JSBSimExportError, export_jsbsi
 from aerokit.jsbsim_flight import fly_schedule
 
 from conftest import builtin_table
+from solve_options import unlimited_shuttle
 
 jsbsim = pytest.importorskip("jsbsim")  # the project's jsbsim extra (installed by make)
 
@@ -190,7 +191,9 @@ def test_optimal_glider_schedule_flown_in_jsbsim_lands_near_the_optimum(full_cir
     import envelope
 
     vehicle, table = full_circle_shuttle
-    sol = envelope.solve_downrange(vehicle, 1000.0, -30.0, 80e3, "max")
+    # the schedule of the untrimmed point-mass formulation: from this entry the Orbiter cannot pull out
+    # within its limits (tests/solve_options.py), so it flies with them off, as it was measured
+    sol = envelope.solve_downrange(unlimited_shuttle(), 1000.0, -30.0, 80e3, "max")
     assert sol.converged
     a = sol.arrays
     flaps = {g: np.degrees(a[f"delta_{g}"]) for g in table.flap_groups}

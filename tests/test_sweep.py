@@ -16,6 +16,7 @@ import pytest
 
 from envelope.store import Store
 from envelope.sweep import generate
+from solve_options import ONE_START, unlimited_shuttle
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,7 +27,7 @@ def booster_envelope(tmp_path_factory):
     and are exercised by tests/test_downrange.py and benchmarks/bench_downrange.py)."""
     out = tmp_path_factory.mktemp("booster")
     return generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], h0=80e3, objectives=("min",),
-                    store=out / "s.sqlite", workers=1, out_dir=out / "report", progress=False)
+                    store=out / "s.sqlite", workers=1, out_dir=out / "report", progress=False, settings=ONE_START)
 
 
 def test_booster_small_grid_converges_and_verifies(booster_envelope):
@@ -43,7 +44,7 @@ def test_booster_small_grid_converges_and_verifies(booster_envelope):
 def test_rerun_with_the_same_store_solves_nothing(booster_envelope):
     ran = []
     env = generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], h0=80e3, objectives=("min",),
-                   store=booster_envelope.store, workers=1, progress=False, on_solution=ran.append)
+                   store=booster_envelope.store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START)
     assert ran == [] and len(env.solutions) == 2
 
 
@@ -58,8 +59,8 @@ def test_report_and_figures_are_written(booster_envelope, tmp_path):
 
 
 def test_glider_small_grid(tmp_path):
-    env = generate("shuttle", v0=[1000.0], gamma0_deg=[-30.0], objectives=("max",), store=tmp_path / "g.sqlite",
-                   workers=1, progress=False)
+    env = generate(unlimited_shuttle(), v0=[1000.0], gamma0_deg=[-30.0], objectives=("max",),
+                   store=tmp_path / "g.sqlite", workers=1, progress=False)
     (s,) = env.solutions
     assert s.status == "converged", s.reason
     assert s.verified, s.verification
@@ -70,7 +71,7 @@ def test_glider_small_grid(tmp_path):
 def test_a_list_of_entry_altitudes_is_solved_end_to_end(tmp_path):
     """The 3-D envelope's public contract (``generate(..., h0=[...])``) with the real solver: one
     converged, verified maximum per altitude, stored apart, a contour figure per altitude."""
-    env = generate("shuttle", v0=[1000.0], gamma0_deg=[-30.0], h0=[60e3, 80e3], objectives=("max",),
+    env = generate(unlimited_shuttle(), v0=[1000.0], gamma0_deg=[-30.0], h0=[60e3, 80e3], objectives=("max",),
                    store=tmp_path / "g.sqlite", workers=1, progress=False, out_dir=tmp_path / "out")
     assert sorted(s.h0 for s in env.solutions) == [60e3, 80e3]
     for s in env.solutions:
@@ -131,7 +132,7 @@ def test_dask_executor_gives_the_local_results(booster_envelope, tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
             env = generate("ariane-lfbb", v0=[100.0], gamma0_deg=[-30.0], objectives=("min",),
-                           store=tmp_path / "d.sqlite", executor=client, progress=False)
+                           store=tmp_path / "d.sqlite", executor=client, progress=False, settings=ONE_START)
     for s in env.solutions:
         local = booster_envelope.lookup(s.v0, s.gamma0_deg, s.h0, s.objective)
         assert s.status == local.status == "converged"
