@@ -134,6 +134,21 @@ def test_a_lone_start_ending_infeasible_is_confirmed_or_refuted_by_the_alternati
         assert sol.downrange_deg == 4.0 and sol.verification["portfolio"]["best_start"] == "alternative descent"
 
 
+def test_settings_that_choose_the_starts_share_one_built_nlp():
+    """Regression: the portfolio's starts solve the NLP built with an empty portfolio, so a
+    ``problem_for`` or ``verify_solution`` with the default settings built a second, identical NLP.
+    The portfolio and the fallback meshes choose solves, not the NLP: one cache key; the mesh does not."""
+    from envelope.downrange.settings import SolverSettings
+
+    v = aerokit.load_vehicle("ariane-lfbb")
+    aero = LinearCoefficients()
+    key = problems.ProblemCache.key
+    same = {key(v, SolverSettings.for_vehicle(v, **o), aero)
+            for o in ({}, {"portfolio": ["descent"]}, {"portfolio": []}, {"mesh_fallbacks": []})}
+    assert len(same) == 1
+    assert key(v, SolverSettings.for_vehicle(v, n_elements=7), aero) not in same
+
+
 @given(st.lists(st.floats(-1e3, 1e3), max_size=30))
 def test_distinct_optima_merge_only_answers_within_the_tolerance(values):
     out = distinct_optima(values)

@@ -21,6 +21,7 @@ from envelope.downrange import problem_for, solve_downrange
 from envelope.downrange.guess import simulated_guess
 from envelope.downrange.solution_checks import SAMPLES_PER_ELEMENT, dense_replay, limits_check, repropagate
 from envelope.simulate import propagate
+from solve_options import ONE_START
 
 
 # ------------------------------------------------------------------------------ analytic replays
@@ -186,7 +187,7 @@ def test_compiled_replay_of_a_booster_optimum_agrees_with_the_reference_replay()
     """An optimal booster landing (the open-loop unstable case: a thrust-to-weight above 1 against
     gravity amplifies every error): at the default rtol 1e-8 both replays land within 0.1 m of each
     other and their downranges within 1 m."""
-    sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max")
+    sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max", settings=ONE_START)
     assert sol.converged, sol.reason
     prob = problem_for("ariane-lfbb")
     x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)

@@ -382,6 +382,11 @@ class DownrangeProblem:
                          mesh=mesh, degree=tr.degree, z=np.zeros(0), lam_x=np.zeros(0), lam_g=np.zeros(0))
 
 
+#: Settings that choose which solves run, not the NLP (``portfolio``): problems differing only in them
+#: are one build (the portfolio's starts, ``problem_for`` and ``verify_solution`` share it).
+SOLVE_ONLY_SETTINGS = {"portfolio": (), "mesh_fallbacks": []}
+
+
 class ProblemCache:
     """The built problems of this process, one per (vehicle hash, settings, aero): a sweep and the
     Bellman re-solves reuse the NLP.  ``builds`` counts the problems built so far (a re-solve of
@@ -394,7 +399,8 @@ class ProblemCache:
 
     @staticmethod
     def key(vehicle, settings: SolverSettings, aero) -> str:
-        doc = json.dumps({"vehicle": vehicle.hash, "settings": settings.store_key(), "aero": aero_key(aero)},
+        nlp_settings = settings.model_copy(update=SOLVE_ONLY_SETTINGS).store_key()
+        doc = json.dumps({"vehicle": vehicle.hash, "settings": nlp_settings, "aero": aero_key(aero)},
                          sort_keys=True, default=str)
         return hashlib.sha256(doc.encode()).hexdigest()
 
