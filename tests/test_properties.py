@@ -43,13 +43,25 @@ def evaluate(vehicle, mach, alpha_deg, delta_deg=0.0):
 def scale_of(vehicle, coeff: str = "CL") -> float:
     """Upper bound on |coefficient|: three times the largest projected area over S_ref (Newtonian
     impact pressure is at most ~2 dynamic pressures on a projected area); for Cm times the longest
-    moment arm (body length) over l_ref."""
+    moment arm (the vehicle's length, nose tip to the aftmost point: the body base or a swept wing's tip
+    trailing edge, which can lie far behind a short body) over l_ref."""
     g = vehicle.geometry
     area = g.body.planform_area + g.body.max_frontal_area + (g.wing.area if g.wing else 0.0)
     bound = 3.0 * area / vehicle.reference.S_ref
     if coeff == "Cm":
-        bound *= max(g.body.length, vehicle.reference.l_ref) / vehicle.reference.l_ref
+        bound *= max(vehicle_length(vehicle), vehicle.reference.l_ref) / vehicle.reference.l_ref
     return bound
+
+
+def vehicle_length(vehicle) -> float:
+    """Nose tip (or a forward-swept wing tip's leading edge) to the aftmost point of body and wing, m."""
+    g = vehicle.geometry
+    fore, aft = 0.0, g.body.length
+    if g.wing:
+        w, tip = g.wing, g.wing.semi_span
+        fore = min(fore, float(w.x_le_at(tip)))
+        aft = max(aft, w.x_le + float(w.chord_at(0.0)), float(w.x_le_at(tip) + w.chord_at(tip)))
+    return aft - fore
 
 
 def noise_floor(value: float) -> float:
@@ -163,8 +175,19 @@ def test_symmetry_in_alpha(vehicle, mach, alpha):
     assert math.isclose(c.CD[0], c.CD[1], abs_tol=1e-9 * scale_of(vehicle))
 
 
+#: hypothesis's vehicle (seed 7) whose 68-deg swept wing reaches 5.45 m behind its 0.5 m body: |Cm| 4.76 (9.6 at
+#: M 2, alpha -140 deg) against a bound that took the body's length for the longest moment arm (4.55)
+SWEPT_TIPS = {"name": "random", "description": "hypothesis-generated valid vehicle",
+              "wing": {"span": 4.0, "root_chord": 0.5, "tip_chord": 0.5, "sweep_le_deg": 68.0, "thickness_ratio": 0.125,
+                       "airfoil": "double_wedge", "incidence_deg": 0.0, "x_le": 0.0},
+              "body": {"nose_shape": "cone", "diameter": 1.0, "nose_length": 0.5, "cylinder_length": 0.0},
+              "mass": {"mass": 20.0, "structural_mass": 20.0, "propellant_mass": 0.0, "x_cg": 0.125, "I_yy": 0.3125},
+              "reference": {"S_ref": 2.0, "l_ref": 0.5}, "landing": {"speed": 1.0}}
+
+
 @given(valid_vehicles(wing=None), machs, st.floats(-180.0, 180.0))
 @example(vehicle_from_dict(STUBBY_CONE), 2.0, 127.0)  # CD was -0.147: Saffell's potential term tail first
+@example(vehicle_from_dict(SWEPT_TIPS), 2.0, -140.0)  # |Cm| 9.6: the wing tips are the longest moment arm
 def test_drag_positive_and_coefficients_bounded(vehicle, mach, alpha):
     lo, hi = vehicle.flap_range_deg()
     for delta in {lo, 0.0, hi}:
