@@ -21,8 +21,13 @@ from aerokit.vehicle import vehicle_from_dict
 ONE_START = {"portfolio": ["descent"]}
 
 
-def unlimited_shuttle():
-    """The built-in shuttle with its limits off (module docstring)."""
-    data = tomllib.loads(resources.files("aerokit.vehicles").joinpath("shuttle.toml").read_text())
+def unlimited(name: str):
+    """The built-in vehicle ``name`` with its ``[limits]`` off."""
+    data = tomllib.loads(resources.files("aerokit.vehicles").joinpath(f"{name}.toml").read_text())
     data["limits"] = {"enabled": False}
     return vehicle_from_dict(data, source="test")
+
+
+def unlimited_shuttle():
+    """The built-in shuttle with its limits off (module docstring)."""
+    return unlimited("shuttle")

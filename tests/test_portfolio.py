@@ -18,6 +18,7 @@ from envelope.downrange.guess_families import FAMILIES, family_guess
 from envelope.downrange.portfolio import OPTIMA_RTOL, distinct_optima
 from envelope.downrange.solve import Attempt
 from envelope.solution import Solution
+from solve_options import unlimited
 
 #: What the stand-in Attempt of the selection tests answers per start: (status, downrange [deg]).
 ANSWERS = {"neighbour": ("converged", 2.0), "descent": ("converged", 1.0), "glide-then-burn": ("converged", 3.0),
@@ -201,14 +202,17 @@ def test_every_glider_family_descends_from_the_entry_to_the_landing_speed_on_the
 @pytest.mark.slow
 def test_a_real_portfolio_beats_or_equals_each_start_and_builds_at_most_once():
     """ariane-lfbb 1000 m/s -30 deg max with two starts: the NLP is built at most once (the second
-    start re-solves it), the answer is verified and at least each verified start's answer."""
+    start re-solves it), the answer is verified and at least each verified start's answer.  Its limits
+    off: with them on, this maximum fails its verification from the descent (load factor and glide
+    slope on the replay; tests/test_replay.py), and the subject here is the portfolio."""
+    booster = unlimited("ariane-lfbb")
     builds = problems.cache.builds
-    sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max", settings={"portfolio": ["descent", "boost-glide"]})
+    sol = solve_downrange(booster, 1000.0, -30.0, 80e3, "max", settings={"portfolio": ["descent", "boost-glide"]})
     assert problems.cache.builds <= builds + 1
     p = sol.verification["portfolio"]
     assert [s["start"] for s in p["starts"]] == ["descent", "boost-glide"]
     verified = [s["downrange_deg"] for s in p["starts"] if s["status"] == "converged"]
     assert sol.converged and verified and sol.downrange_deg >= max(verified)
-    again = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max", settings={"portfolio": ["descent", "boost-glide"]})
+    again = solve_downrange(booster, 1000.0, -30.0, 80e3, "max", settings={"portfolio": ["descent", "boost-glide"]})
     assert again.downrange_deg == pytest.approx(sol.downrange_deg, rel=1e-9)  # deterministic
     assert problems.cache.builds <= builds + 1

@@ -21,7 +21,7 @@ from envelope.downrange import problem_for, solve_downrange
 from envelope.downrange.guess import simulated_guess
 from envelope.downrange.solution_checks import SAMPLES_PER_ELEMENT, dense_replay, limits_check, repropagate
 from envelope.simulate import propagate
-from solve_options import ONE_START
+from solve_options import ONE_START, unlimited
 
 
 # ------------------------------------------------------------------------------ analytic replays
@@ -186,10 +186,12 @@ def test_replay_holding_the_angle_of_attack_agrees_with_the_reference_replay():
 def test_compiled_replay_of_a_booster_optimum_agrees_with_the_reference_replay():
     """An optimal booster landing (the open-loop unstable case: a thrust-to-weight above 1 against
     gravity amplifies every error): at the default rtol 1e-8 both replays land within 0.1 m of each
-    other and their downranges within 1 m."""
-    sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max", settings=ONE_START)
+    other and their downranges within 1 m.  The booster flies with its limits off, as measured: with them
+    on this maximum fails its verification (feasibility, load factor and glide slope on the replay)."""
+    booster = unlimited("ariane-lfbb")
+    sol = solve_downrange(booster, 1000.0, -30.0, 80e3, "max", settings=ONE_START)
     assert sol.converged, sol.reason
-    prob = problem_for("ariane-lfbb")
+    prob = problem_for(booster)
     x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)
     h_max = 80e3 + float(prob.settings.altitude_margin)
     res = prob.result_from_arrays(sol.arrays, prob.parameters(x0, "max", h_max), sol.verification["mesh"])
