@@ -108,6 +108,7 @@ def _run(parser: argparse.ArgumentParser):
                         help=f"relative downrange difference that is bisected (default {Bisection.rel_tol:g})")
     parser.add_argument("--refine-abs-km", type=float, default=Bisection.abs_tol_km, metavar="KM",
                         help=f"absolute downrange difference that is bisected, km (default {Bisection.abs_tol_km:g})")
+    _portfolio_option(parser)
 
     def handler(args) -> int:
         from envelope.sweep import generate
@@ -117,13 +118,25 @@ def _run(parser: argparse.ArgumentParser):
                        store=args.store, workers=args.workers, executor=args.scheduler or "local",
                        retry_failed=args.retry_failed, out_dir=args.out, progress=not args.quiet,
                        connect_timeout=args.connect_timeout, worker_timeout=args.worker_timeout,
-                       refine=refine if refine.max_levels else None)
+                       refine=refine if refine.max_levels else None, settings=_portfolio_settings(args))
         print(env.summary_markdown())
         if args.out:
             print(f"\nwrote {args.out}/report.md, envelope.csv and figures")
         return 0
 
     return handler
+
+
+def _portfolio_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--portfolio", type=_names, default=None, metavar="NAMES",
+                        help="starts solved per case, best verified answer kept (comma-separated guess families, "
+                             "e.g. descent or descent,glide-then-burn@max; default the vehicle kind's portfolio, "
+                             "docs/optimal-control.md)")
+
+
+def _portfolio_settings(args) -> dict | None:
+    """The ``settings=`` of ``--portfolio`` (None: the defaults); its names are checked by solver_settings."""
+    return None if args.portfolio is None else {"portfolio": list(args.portfolio)}
 
 
 def _group_folder(env, several_settings: bool) -> str:
@@ -184,13 +197,15 @@ def _solve(parser: argparse.ArgumentParser):
     parser.add_argument("--objective", choices=("min", "max"), default="max")
     parser.add_argument("--model", default=None, help="dynamics model (default: the vehicle's)")
     parser.add_argument("--out", default=None, help="folder for the trajectory plots and solution.json")
+    _portfolio_option(parser)
 
     def handler(args) -> int:
         from envelope.downrange import solve_downrange
         from envelope.outputs import path_under, write_text
         from envelope.region import Envelope
 
-        sol = solve_downrange(args.vehicle, args.v0, args.gamma0, args.h0, args.objective, model=args.model)
+        sol = solve_downrange(args.vehicle, args.v0, args.gamma0, args.h0, args.objective, model=args.model,
+                              settings=_portfolio_settings(args))
         km = "-" if sol.downrange_km is None else f"{sol.downrange_km:.2f} km ({sol.downrange_deg:.4f} deg)"
         print(f"{sol.vehicle}: v0 {sol.v0:g} m/s, gamma0 {sol.gamma0_deg:g} deg, h0 {sol.h0:g} m, "
               f"{sol.objective} downrange: {sol.status}; {km}")

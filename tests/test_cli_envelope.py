@@ -50,6 +50,10 @@ def _error_line(capsys) -> str:
     (["run", "shuttle", "--v0", "100", "--gamma0", "-30,-95", "--store", "{tmp}/s.sqlite"],
      r"gamma0_deg = -95 deg is outside the allowed range [-90, 90] deg"),
     (["solve", "shuttle", "--v0", "1e-3", "--gamma0", "-30"], "v0 = 0.001 m/s is outside the allowed range"),
+    (["solve", "shuttle", "--v0", "100", "--gamma0", "-30", "--portfolio", "descent,nosuch"],
+     "portfolio = ['descent', 'nosuch']: each once, from ['descent'"),
+    (["run", "shuttle", "--v0", "100", "--gamma0", "-30", "--store", "{tmp}/s.sqlite", "--portfolio", "burn-early"],
+     "portfolio = ['burn-early']"),
     (["show", "{tmp}/none.sqlite"], "does not exist"),
     (["check-table", "{tmp}/none.npz"], "none.npz"),
 ])

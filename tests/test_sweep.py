@@ -94,7 +94,8 @@ def test_thesis_vehicle_is_reported_infeasible_not_solved(tmp_path):
 def test_resume_after_sigkill_loses_only_solves_in_flight(tmp_path):
     store = tmp_path / "kill.sqlite"
     cmd = [sys.executable, "-m", "envelope.cli", "run", "ariane-lfbb", "--v0", "100,1000",
-           "--gamma0=-30", "--objectives", "min", "--store", str(store), "--workers", "1"]
+           "--gamma0=-30", "--objectives", "min", "--store", str(store), "--workers", "1",
+           "--portfolio", ",".join(ONE_START["portfolio"])]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
     deadline = time.time() + 600
@@ -121,7 +122,7 @@ def test_resume_after_sigkill_loses_only_solves_in_flight(tmp_path):
     assert n_before == 1  # killed during the second solve: the first is safely stored
     ran = []
     env = generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], objectives=("min",),
-                   store=store, workers=1, progress=False, on_solution=ran.append)
+                   store=store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START)
     assert len(ran) == 2 - n_before  # finished solves were skipped, nothing was lost
     assert len(env.solutions) == 2
 
