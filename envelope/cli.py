@@ -108,6 +108,9 @@ def _run(parser: argparse.ArgumentParser):
                         help=f"relative downrange difference that is bisected (default {Bisection.rel_tol:g})")
     parser.add_argument("--refine-abs-km", type=float, default=Bisection.abs_tol_km, metavar="KM",
                         help=f"absolute downrange difference that is bisected, km (default {Bisection.abs_tol_km:g})")
+    parser.add_argument("--improve", action=argparse.BooleanOptionalAction, default=True,
+                        help="after the grid, re-solve each case from its solved neighbours until nothing improves "
+                             "(envelope.improve; default on)")
     _portfolio_option(parser)
 
     def handler(args) -> int:
@@ -118,7 +121,8 @@ def _run(parser: argparse.ArgumentParser):
                        store=args.store, workers=args.workers, executor=args.scheduler or "local",
                        retry_failed=args.retry_failed, out_dir=args.out, progress=not args.quiet,
                        connect_timeout=args.connect_timeout, worker_timeout=args.worker_timeout,
-                       refine=refine if refine.max_levels else None, settings=_portfolio_settings(args))
+                       refine=refine if refine.max_levels else None, settings=_portfolio_settings(args),
+                       improve=None if args.improve else False)
         print(env.summary_markdown())
         if args.out:
             print(f"\nwrote {args.out}/report.md, envelope.csv and figures")

@@ -155,6 +155,22 @@ def test_run_logs_with_v_and_is_silent_with_q(tmp_path, capsys, monkeypatch):
     assert captured.err == "" and "Solves: 1 of vehicle hash" in captured.out
 
 
+def test_run_passes_the_portfolio_and_the_improvement_switch_to_generate(tmp_path, capsys, monkeypatch):
+    """`--portfolio descent` is the sweep's ``settings`` (and so part of its store key); `--no-improve`
+    turns the neighbour pass off, and without it generate keeps its default (on for the real solver)."""
+    import envelope.sweep as sweep
+    from quick_solver import quick_solve
+
+    seen = []
+    real = sweep.generate
+    monkeypatch.setattr(sweep, "generate", lambda *a, **k: seen.append(k) or real(*a, **{**k, "solver": quick_solve}))
+    base = ["-q", "run", "shuttle", "--v0", "100", "--gamma0", "-30", "--workers", "1", "--objectives", "max"]
+    assert main([*base, "--store", str(tmp_path / "a.sqlite"), "--portfolio", "descent", "--no-improve"]) == 0
+    assert main([*base, "--store", str(tmp_path / "b.sqlite")]) == 0
+    assert seen[0]["settings"] == {"portfolio": ["descent"]} and seen[0]["improve"] is False
+    assert seen[1]["settings"] is None and seen[1]["improve"] is None
+
+
 def test_check_table_works_on_the_tables_aerokit_writes(tmp_path, capsys):
     """Regression (issue 16): `aerokit table` writes alpha -90..90; the check wanted -180..180 and exited
     2.  It now builds the surrogate on the table's own grid (continued round the circle)."""
