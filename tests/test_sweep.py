@@ -24,10 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def booster_envelope(tmp_path_factory):
     """Minimum-downrange booster sweep over two entry speeds (the max-downrange booster cases are slower
-    and are exercised by tests/test_downrange.py and benchmarks/bench_downrange.py)."""
+    and are exercised by tests/test_downrange.py and benchmarks/bench_downrange.py).  One start and no
+    improvement pass: the subject is the sweep machinery (tests/test_portfolio.py and tests/test_improve.py
+    test those)."""
     out = tmp_path_factory.mktemp("booster")
     return generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], h0=80e3, objectives=("min",),
-                    store=out / "s.sqlite", workers=1, out_dir=out / "report", progress=False, settings=ONE_START)
+                    store=out / "s.sqlite", workers=1, out_dir=out / "report", progress=False, settings=ONE_START,
+                    improve=False)
 
 
 def test_booster_small_grid_converges_and_verifies(booster_envelope):
@@ -44,7 +47,8 @@ def test_booster_small_grid_converges_and_verifies(booster_envelope):
 def test_rerun_with_the_same_store_solves_nothing(booster_envelope):
     ran = []
     env = generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], h0=80e3, objectives=("min",),
-                   store=booster_envelope.store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START)
+                   store=booster_envelope.store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START,
+                   improve=False)
     assert ran == [] and len(env.solutions) == 2
 
 
@@ -72,7 +76,7 @@ def test_a_list_of_entry_altitudes_is_solved_end_to_end(tmp_path):
     """The 3-D envelope's public contract (``generate(..., h0=[...])``) with the real solver: one
     converged, verified maximum per altitude, stored apart, a contour figure per altitude."""
     env = generate(unlimited_shuttle(), v0=[1000.0], gamma0_deg=[-30.0], h0=[60e3, 80e3], objectives=("max",),
-                   store=tmp_path / "g.sqlite", workers=1, progress=False, out_dir=tmp_path / "out")
+                   store=tmp_path / "g.sqlite", workers=1, progress=False, out_dir=tmp_path / "out", improve=False)
     assert sorted(s.h0 for s in env.solutions) == [60e3, 80e3]
     for s in env.solutions:
         assert s.status == "converged" and s.verified, s.reason
@@ -95,7 +99,7 @@ def test_resume_after_sigkill_loses_only_solves_in_flight(tmp_path):
     store = tmp_path / "kill.sqlite"
     cmd = [sys.executable, "-m", "envelope.cli", "run", "ariane-lfbb", "--v0", "100,1000",
            "--gamma0=-30", "--objectives", "min", "--store", str(store), "--workers", "1",
-           "--portfolio", ",".join(ONE_START["portfolio"])]
+           "--portfolio", ",".join(ONE_START["portfolio"]), "--no-improve"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
     deadline = time.time() + 600
@@ -122,7 +126,7 @@ def test_resume_after_sigkill_loses_only_solves_in_flight(tmp_path):
     assert n_before == 1  # killed during the second solve: the first is safely stored
     ran = []
     env = generate("ariane-lfbb", v0=[100.0, 1000.0], gamma0_deg=[-30.0], objectives=("min",),
-                   store=store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START)
+                   store=store, workers=1, progress=False, on_solution=ran.append, settings=ONE_START, improve=False)
     assert len(ran) == 2 - n_before  # finished solves were skipped, nothing was lost
     assert len(env.solutions) == 2
 
@@ -133,7 +137,8 @@ def test_dask_executor_gives_the_local_results(booster_envelope, tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
             env = generate("ariane-lfbb", v0=[100.0], gamma0_deg=[-30.0], objectives=("min",),
-                           store=tmp_path / "d.sqlite", executor=client, progress=False, settings=ONE_START)
+                           store=tmp_path / "d.sqlite", executor=client, progress=False, settings=ONE_START,
+                           improve=False)
     for s in env.solutions:
         local = booster_envelope.lookup(s.v0, s.gamma0_deg, s.h0, s.objective)
         assert s.status == local.status == "converged"
