@@ -291,13 +291,14 @@ class DownrangeProblem:
         return (transcription or self.transcription).solve(params, guess, warm_duals=warm_duals,
                                                             warm_start=warm_start, expect_infeasible=expect_infeasible)
 
-    def refine(self, params, res):
+    def refine(self, params, res, transcription=None):
         """Refine the mesh where the collocation residual exceeds ``refine_tol`` and re-solve,
-        warm-started, up to ``refine_rounds`` times.  Returns (result, transcription, history); the
-        refined transcriptions are built per solve (the mesh is NLP structure; ~0.5 s each) and the
-        base NLP stays cached."""
+        warm-started, up to ``refine_rounds`` times; ``transcription`` the one that produced ``res``
+        (default the base mesh's).  Returns (result, transcription, history); the refined
+        transcriptions are built per solve (the mesh is NLP structure; ~0.5 s each) and the base NLP
+        stays cached."""
         s = self.settings
-        tr, history = self.transcription, []
+        tr, history = transcription or self.transcription, []
         mode = None
         for _ in range(int(s.refine_rounds)):
             err = collocation_error(tr, res)

@@ -116,6 +116,20 @@ def _failed_checks(ver: dict) -> list[str]:
     return [k for k in CHECKS if k in ver and not ver[k]["passed"]]
 
 
+#: the checks made on the open-loop replay: their failure is the collocation error of under-resolved elements
+REPLAY_CHECKS = ("feasibility", "limits")
+
+
+def refines_after_failure(ver: dict, refine: str) -> bool:
+    """Whether a failed verification refines the mesh further: always with ``refine="on-failure"``; with
+    "always" (rounds done before verifying) when the replay failed.  Measured (ariane-lfbb 1000 m/s -30 deg
+    max, limits on, docs/results/limits.md): the replay left the optimum in the one element whose
+    collocation residual the two rounds had left at 0.11-0.14 (55-70x ``refine_tol``), by 19 m/s there
+    and 450 kg of propellant, and so broke the load factor, glide slope and reserve; the optimum's own
+    polynomials kept every limit between the nodes."""
+    return refine == "on-failure" or (refine == "always" and any(k in _failed_checks(ver) for k in REPLAY_CHECKS))
+
+
 def _failure_text(ver: dict) -> str:
     """The failed checks, the limit check naming the limits it failed (e.g. "limits (load_factor)")."""
     return ", ".join(f"limits ({', '.join(ver['limits'].get('failed', []))})" if k == "limits" else k
@@ -188,8 +202,8 @@ class Attempt:
             return self._solution("failed", "IPOPT converged; not verified (verify=False)", self._numbers_of(res), res)
         tv = time.perf_counter()
         res, ver = self._verify_and_repair(res, tr)
-        if not ver["passed"] and s.refine == "on-failure":
-            res_r, tr_r = self._refine(res)
+        if not ver["passed"] and refines_after_failure(ver, s.refine):
+            res_r, tr_r = self._refine(res, tr)
             if tr_r is not tr:  # a refined mesh was solved: verify that one instead
                 first_failed = _failed_checks(ver)
                 res, tr = res_r, tr_r
@@ -239,9 +253,9 @@ class Attempt:
         self.solve_seconds += float(r.solve_seconds)
         return r
 
-    def _refine(self, res):
-        """``DownrangeProblem.refine`` of res, its rounds recorded and counted."""
-        r2, tr2, hist = self.problem.refine(self.params, res)
+    def _refine(self, res, transcription=None):
+        """``DownrangeProblem.refine`` of res (solved on ``transcription``), its rounds recorded and counted."""
+        r2, tr2, hist = self.problem.refine(self.params, res, transcription)
         self.refinement.extend(hist)
         for h in hist:
             self.iterations += int(h.get("iterations", 0))
