@@ -7,7 +7,10 @@ continued from the 100 m/s maximum, both verified).  So one solve runs, in a fix
 
 1. the neighbour given as ``guess=`` (continuation; a sweep passes its nearest solved neighbour);
 2. each guess family of ``SolverSettings.portfolio`` (``guess_families``), in the order given;
-3. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
+3. ``"continuation"`` in the portfolio: a homotopy in the entry speed (``ContinuationAttempt``): the same
+   entry solved first at a low speed (``continuation_speed``), refined but not verified, whose longest
+   glide is easy to find, then the requested entry from that trajectory (``guess.neighbour_guess``);
+4. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
 
 An entry ``"name@min"`` or ``"name@max"`` is a start for that objective only (the glides are starts for
 the longest flights; measured: docs/optimal-control.md, "Portfolio of starts").
@@ -29,9 +32,10 @@ winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 from __future__ import annotations
 
 
-from envelope.downrange.guess import neighbour_guess, simulated_guess
+from envelope.downrange import problems
+from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_guess, simulated_guess, specific_energy
 from envelope.downrange.guess_families import family_guess
-from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, infeasible_reason
+from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, Entry, infeasible_reason
 from envelope.solution import Solution
 
 #: Two verified answers closer than this (relative) are one local optimum.
@@ -40,6 +44,14 @@ OPTIMA_RTOL = 1e-3
 ATTEMPT_LABELS = {"descent": "simulated descent"}
 #: The portfolio entry that is a mesh variant, not a guess family.
 MESH_START = "mesh"
+#: The portfolio entry that is the continuation in the entry speed (``ContinuationAttempt``).
+CONTINUATION_START = "continuation"
+#: Entry speeds [m/s] a continuation may start from (``continuation_speed``).  100 m/s: its maxima are
+#: found from the simulated descent and continue to the 1000 m/s ones 2.5-7 % longer than any other start
+#: (docs/optimal-control.md, "Portfolio of starts").
+CONTINUATION_SPEEDS = (100.0,)
+#: A continuation starts at most at v0 / CONTINUATION_RATIO (a lower entry speed, not a copy of the entry).
+CONTINUATION_RATIO = 2.0
 #: The start that confirms (or refutes) the local infeasibility a lone start reports (``_confirmation``).
 CONFIRMING_START = ("alternative descent", lambda prob, x0: simulated_guess(prob, x0, variant="alternative"))
 
@@ -67,6 +79,50 @@ class StartAttempt(Attempt):
                     "solve_seconds": float(r.solve_seconds)}]
 
 
+def continuation_speed(problem, entry: Entry) -> float | None:
+    """The entry speed [m/s] the continuation to ``entry`` starts from: the highest of
+    ``CONTINUATION_SPEEDS`` at most v0 / ``CONTINUATION_RATIO`` whose specific energy above the landing
+    site (``guess.specific_energy``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by
+    which a neighbour is near for a maximum: at 80 km 100 m/s reaches up to ~1250 m/s; from 100 m/s to
+    5000 m/s, 10x in energy, is not a continuation), or None."""
+    e_entry = specific_energy(problem, entry.v0, entry.h0)
+    lows = [v for v in CONTINUATION_SPEEDS if v * CONTINUATION_RATIO <= entry.v0
+            and 0.0 < specific_energy(problem, v, entry.h0) and e_entry <= NEAR_ENERGY_RATIO * specific_energy(problem, v, entry.h0)]
+    return max(lows) if lows else None
+
+
+class ContinuationAttempt(StartAttempt):
+    """The continuation start (module docstring): ``run`` first solves the same entry at
+    ``continuation_speed`` (an ``Attempt`` from the simulated descent on the same cached NLP: the entry
+    state is a parameter, so it costs solves, not a build; refined, not verified: only its trajectory is
+    used), then this entry from that trajectory.  The low-speed solve's IPOPT work is counted in this
+    start's, its attempts are listed before this entry's, and ``verification["continuation"]`` records it.
+    Raises ``NotApplicable`` when no continuation speed applies or the low-speed solve gives no trajectory."""
+
+    def __init__(self, *args):
+        super().__init__(*args, start=(CONTINUATION_START, None))
+
+    def run(self, verify: bool) -> Solution:
+        problem = problems.cache.get(self.vehicle, self.settings, self.aero)
+        e = self.entry
+        low = continuation_speed(problem, e)
+        if low is None:
+            raise NotApplicable(CONTINUATION_START)
+        first = Attempt(self.vehicle, self.settings, self.aero, Entry(low, e.gamma0_deg, e.h0, e.objective), None,
+                        dict(self.base, v0=low), self.precheck).run(verify=False)
+        if not first.arrays:
+            raise NotApplicable(CONTINUATION_START)
+        self.make_guess = lambda prob, x0: neighbour_guess(prob, first.arrays, x0)
+        self.iterations, self.solve_seconds = int(first.iterations), float(first.solve_seconds)
+        sol = super().run(verify)
+        before = [dict(a, guess=f"{a['guess']} at {low:g} m/s") for a in first.verification.get("attempts", [])]
+        sol.verification["attempts"] = before + list(sol.verification.get("attempts", []))
+        sol.verification["continuation"] = {"from_v0": low, "downrange_deg": first.downrange_deg,
+                                            "iterations": int(first.iterations),
+                                            "solve_seconds": float(first.solve_seconds)}
+        return sol
+
+
 def _mesh_variant(settings, ends: str, clustering: float):
     return settings.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering),
                                            mesh_fallbacks=[], portfolio=()))
@@ -88,7 +144,8 @@ def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck:
                 tried.append((label, Attempt(vehicle, alt, *args[2:]).run(verify)))
             continue
         try:
-            tried.append((label, StartAttempt(*args, start=(label, make)).run(verify)))
+            attempt = ContinuationAttempt(*args) if label == CONTINUATION_START else StartAttempt(*args, start=(label, make))
+            tried.append((label, attempt.run(verify)))
         except NotApplicable:
             continue
     if not tried:  # no family applies (e.g. the pitch model): the solver's own guesses
@@ -150,7 +207,7 @@ def _starts(settings, guess: dict | None, objective: str) -> list[tuple[str, obj
         name, _, only = entry.partition("@")
         if only and only != objective:
             continue
-        out.append((name, None if name == MESH_START else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
+        out.append((name, None if name in (MESH_START, CONTINUATION_START) else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
     return out
 
 

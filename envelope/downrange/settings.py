@@ -36,8 +36,9 @@ ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
 #: (1000/-60: 400.6 against the fallback mesh's 382.5; 100/-30: 355.1 against 341.7), the mesh variant
 #: never; booster minimum 1000/-30: the mesh variant 23.8 km against 24.5, burn-early 24.8; glider
 #: maximum 1000/-60: every start 195.8 km (spread 3e-13), so one start; glider minimum 100/-60:
-#: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.
-PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "mesh@min")
+#: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.  The booster's continuation (from the
+#: 100 m/s maximum, portfolio.ContinuationAttempt; limits off): 1000 m/s maxima 2.5-7 % longer.
+PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "continuation@max", "mesh@min")
 PORTFOLIO_GLIDER = ("descent", "high-drag@min")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
 DERIVED = ("model_kind", "state_names", "control_names", "versions")
@@ -143,7 +144,8 @@ class SolverSettings(BaseModel):
     trim: Literal["moment", "none"]
     # portfolio of starts (envelope.downrange.portfolio; issue 14): the guess families solved, each to a
     # verified answer, the best of which is returned (a neighbour given as guess= is one more start);
-    # names from guess_families.FAMILIES of the vehicle kind, or "mesh" (the first fallback mesh, from the
+    # names from guess_families.FAMILIES of the vehicle kind, "continuation" (portfolio.ContinuationAttempt)
+    # or "mesh" (the first fallback mesh, from the
     # simulated descent); "name@min" / "name@max": for that objective only.  Defaults PORTFOLIO_*.
     portfolio: tuple[str, ...]
     # ---- derived (``for_vehicle``) ----------------------------------------------------------------
@@ -224,7 +226,7 @@ def _check_portfolio(names, powered: bool) -> None:
     """One line naming the bad entry of a portfolio (the families of the vehicle kind, or "mesh")."""
     from envelope.downrange.guess_families import FAMILIES
 
-    allowed = FAMILIES["booster" if powered else "glider"] + ("mesh",)
+    allowed = FAMILIES["booster" if powered else "glider"] + ("continuation", "mesh")
     if isinstance(names, str) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"solver_settings: portfolio = {names!r}: a list of names from {list(allowed)}")
     bad = [n for n in names if n.partition("@")[0] not in allowed or n.partition("@")[2] not in ("", "min", "max")]
