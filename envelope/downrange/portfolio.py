@@ -24,7 +24,8 @@ of them end in IPOPT's local infeasibility (the portfolio's starts are each othe
 portfolio whose only start ends so runs ``CONFIRMING_START``, the alternative descent, with IPOPT's
 ``expect_infeasible_problem``).  The answer is then "infeasible", naming the limit that binds at the
 first infeasible start's last point (another mesh does not cure it).  The answer's
-``verification["portfolio"]`` records every start (label, status, downrange, work), the distinct
+``verification["portfolio"]`` records every start (label, status, downrange, work; a continuation its
+low-speed stage), the distinct
 verified local optima (``optima_deg``: equal within ``OPTIMA_RTOL``), their relative ``spread`` and the
 winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 """
@@ -221,6 +222,15 @@ def distinct_optima(values: list[float], rtol: float = OPTIMA_RTOL) -> list[floa
     return out
 
 
+def _start_record(label: str, s: Solution) -> dict:
+    """One start of ``verification["portfolio"]["starts"]`` (a continuation with its low-speed stage)."""
+    out = {"start": label, "status": s.status, "downrange_deg": s.downrange_deg, "iterations": int(s.iterations),
+           "solve_seconds": float(s.solve_seconds)}
+    if "continuation" in s.verification:
+        out["continuation"] = s.verification["continuation"]
+    return out
+
+
 def _best(tried: list[tuple[str, Solution]], objective: str, settings: dict, i_none: int = 0) -> Solution:
     """The start with the best verified downrange (ties: the earlier; none verified: start ``i_none``),
     carrying the work of all and the portfolio record."""
@@ -235,8 +245,7 @@ def _best(tried: list[tuple[str, Solution]], objective: str, settings: dict, i_n
     optima = distinct_optima(values)
     spread = (max(values) - min(values)) / abs(best.downrange_deg) if len(values) > 1 and best.downrange_deg else 0.0
     best.verification["portfolio"] = {
-        "starts": [{"start": lab, "status": s.status, "downrange_deg": s.downrange_deg, "iterations": int(s.iterations),
-                    "solve_seconds": float(s.solve_seconds)} for lab, s in tried],
+        "starts": [_start_record(lab, s) for lab, s in tried],
         "optima_deg": optima, "spread": float(spread), "best_start": label if verified else None}
     best.verification["mesh_attempts"] = [
         {"mesh_cluster_ends": s.verification.get("mesh_cluster_ends"), "status": s.status, "reason": s.reason,
