@@ -18,8 +18,15 @@ thesis's Tables 8.1 / 8.6 (thesis gamma positive down: its 30 deg is our -30 deg
 The portfolio of starts (issue 14, ``SolverSettings.portfolio``; ``--portfolio`` overrides the
 vehicle's default, ``--portfolio descent`` is the single start of the sessions below) is part of every
 figure: each case prints its starts and wall time, each vehicle the median starts per solve, the median
-wall per solve and per start, and how many solves found more than one verified optimum.  Not yet
-measured on a quiet machine (the known cases one by one on the loaded one: docs/optimal-control.md).
+wall per solve and per start, and how many solves found more than one verified optimum; and the
+continuation start (``portfolio.ContinuationAttempt``, booster maxima from 200 to ~1250 m/s at 80 km):
+the solves it ran in, those it won, its answer against the best other start and its share of the IPOPT
+seconds.  Not yet measured on a quiet machine (the known cases one by one on the loaded one:
+docs/optimal-control.md, "Continuation start").  Measured 2026-12-17 on the loaded machine, booster
+limits off, one case at a time (not this script's chains): the 1000 m/s maxima at 0 / -30 / -60 / -90 deg
++0.02 / +2.9 / +8.0 / +10.9 % longer with the continuation start than the best other start, the
+continuation winning all four; 4 starts per solve, wall 293-531 s per solve (IPOPT 272-492 s), of
+which the continuation start 87-282 s IPOPT (840-1237 iterations, its 100 m/s stage 488-684).
 
 Measured 2026-12-12, fourth session (booster refine_tol 2e-3; a maximum continues from a neighbour
 within 2x in specific energy; both vehicles in one process, nothing else running):
@@ -86,7 +93,9 @@ def run(vehicle, v0s, gammas, objectives, out, portfolio=None):
                             "solve_seconds": s.solve_seconds, "wall_seconds": wall, "feasibility_error": fe,
                             "bellman_error": be, "active_bounds": s.active_bounds, "verified": s.verified,
                             "starts": starts, "optima": optima, "best_start": port.get("best_start"),
-                            "start_downrange_deg": [x["downrange_deg"] for x in port.get("starts", [])]})
+                            "start_downrange_deg": [x["downrange_deg"] for x in port.get("starts", [])],
+                            "start_labels": [x["start"] for x in port.get("starts", [])],
+                            "start_solve_seconds": [x["solve_seconds"] for x in port.get("starts", [])]})
     return sols
 
 
@@ -106,6 +115,7 @@ def summary(vehicle, sols, out):
         print(f"   portfolio: median {np.median(starts):g} starts per solve, wall per solve median "
               f"{np.median(walls):.1f} s, per start {np.median(np.array(walls) / np.array(starts)):.1f} s; "
               f"{multi} solve(s) found more than one verified optimum")
+        continuation_report(vehicle, out)
     for title, obj, table in (("Table 8.1 min downrange [deg] ours / thesis", "min", THESIS_TABLE_8_1_MIN_DEG),
                               ("Table 8.6 max downrange [deg] ours / thesis", "max", THESIS_TABLE_8_6_MAX_DEG)):
         print(f"\n{title}\n  gamma0 (ours) | " + " | ".join(f"{v:g} m/s" for v in THESIS_V0))
@@ -117,6 +127,28 @@ def summary(vehicle, sols, out):
                 cells.append(f"{ours} / {'-' if row[j] is None else row[j]}")
             print(f"  {g:6g} | " + " | ".join(cells))
     sys.stdout.flush()
+
+
+def continuation_report(vehicle, out) -> None:
+    """The continuation start's share of the portfolio (``portfolio.ContinuationAttempt``): the solves
+    it ran in, how many it won, how much longer its answer was than the best other start, and its IPOPT
+    seconds (low-speed stage included) against the whole solve's."""
+    rows = [r for r in out if r["vehicle"] == vehicle and "continuation" in r.get("start_labels", [])]
+    if not rows:
+        return
+    gains, shares = [], []
+    for r in rows:
+        i = r["start_labels"].index("continuation")
+        others = [d for j, d in enumerate(r["start_downrange_deg"]) if j != i and d is not None]
+        mine = r["start_downrange_deg"][i]
+        if mine is not None and others:
+            best_other = max(others) if r["objective"] == "max" else min(others)
+            gains.append(100.0 * (mine - best_other) / abs(best_other))
+        shares.append(r["start_solve_seconds"][i] / max(r["solve_seconds"], 1e-9))
+    won = sum(r["best_start"] == "continuation" for r in rows)
+    print(f"   continuation: ran in {len(rows)} solve(s), won {won}; its answer against the best other start "
+          f"{', '.join(f'{g:+.1f} %' for g in gains) or '-'}; median share of the IPOPT seconds "
+          f"{100.0 * float(np.median(shares)):.0f} %")
 
 
 #: The functions whose cumulative time ``--profile`` reports (name, label).
