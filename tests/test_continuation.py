@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import pytest
 
-from envelope.downrange import problem_for, solve_downrange, solver_settings
+from envelope.downrange import solve_downrange, solver_settings
 from envelope.downrange.portfolio import CONTINUATION_START, continuation_speed
 from envelope.downrange.solve import Entry
+from envelope.planet import EARTH
 from solve_options import unlimited
 
 BOOSTER = "ariane-lfbb"
@@ -39,15 +40,14 @@ def test_continuation_is_a_portfolio_entry_of_both_kinds_and_the_booster_default
         solver_settings(BOOSTER, portfolio=["continuation@sideways"])
 
 
-def test_continuation_applies_only_from_a_slower_entry_near_in_energy(booster):
-    prob = problem_for(booster)
-    at = [continuation_speed(prob, Entry(v0, -30.0, H0, "max")) for v0 in (100.0, 199.0, 200.0, 1000.0, 5000.0)]
+def test_continuation_applies_only_from_a_slower_entry_near_in_energy():
+    at = [continuation_speed(EARTH, Entry(v0, -30.0, H0, "max")) for v0 in (100.0, 199.0, 200.0, 1000.0, 5000.0)]
     # 100 m/s is no continuation of itself, 199 m/s too close to it; 5000 m/s has 10x its energy at 80 km
     assert at == [None, None, 100.0, 100.0, None]
     # the same speed at 30 km: the 100 m/s entry has under half the energy above the landing site
-    assert continuation_speed(prob, Entry(1000.0, -30.0, 30e3, "max")) is None
+    assert continuation_speed(EARTH, Entry(1000.0, -30.0, 30e3, "max")) is None
     # deterministic: a pure function of the entry
-    assert continuation_speed(prob, Entry(1000.0, -30.0, H0, "max")) == at[3]
+    assert continuation_speed(EARTH, Entry(1000.0, -30.0, H0, "max")) == at[3]
 
 
 @pytest.fixture(scope="module")

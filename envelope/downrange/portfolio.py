@@ -33,10 +33,10 @@ winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 from __future__ import annotations
 
 
-from envelope.downrange import problems
-from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_guess, simulated_guess, specific_energy
+from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_guess, simulated_guess
 from envelope.downrange.guess_families import family_guess
 from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, Entry, infeasible_reason
+from envelope.planet import Planet
 from envelope.solution import Solution
 
 #: Two verified answers closer than this (relative) are one local optimum.
@@ -80,15 +80,18 @@ class StartAttempt(Attempt):
                     "solve_seconds": float(r.solve_seconds)}]
 
 
-def continuation_speed(problem, entry: Entry) -> float | None:
-    """The entry speed [m/s] the continuation to ``entry`` starts from: the highest of
+def continuation_speed(planet, entry: Entry) -> float | None:
+    """The entry speed [m/s] the continuation to ``entry`` starts from, or None: the highest of
     ``CONTINUATION_SPEEDS`` at most v0 / ``CONTINUATION_RATIO`` whose specific energy above the landing
-    site (``guess.specific_energy``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by
-    which a neighbour is near for a maximum: at 80 km 100 m/s reaches up to ~1250 m/s; from 100 m/s to
-    5000 m/s, 10x in energy, is not a continuation), or None."""
-    e_entry = specific_energy(problem, entry.v0, entry.h0)
+    site (``envelope.planet.Planet.specific_energy`` less its value at rest on the ground, as
+    ``guess.specific_energy``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by which a
+    neighbour is near for a maximum: at 80 km 100 m/s reaches up to ~1250 m/s; from 100 m/s to 5000 m/s,
+    10x in energy, is not a continuation)."""
+    def energy(v: float) -> float:
+        return planet.specific_energy(v, entry.h0) - planet.specific_energy(0.0, 0.0)
+
     lows = [v for v in CONTINUATION_SPEEDS if v * CONTINUATION_RATIO <= entry.v0
-            and 0.0 < specific_energy(problem, v, entry.h0) and e_entry <= NEAR_ENERGY_RATIO * specific_energy(problem, v, entry.h0)]
+            and 0.0 < energy(entry.v0) <= NEAR_ENERGY_RATIO * energy(v)]
     return max(lows) if lows else None
 
 
@@ -104,9 +107,8 @@ class ContinuationAttempt(StartAttempt):
         super().__init__(*args, start=(CONTINUATION_START, None))
 
     def run(self, verify: bool) -> Solution:
-        problem = problems.cache.get(self.vehicle, self.settings, self.aero)
-        e = self.entry
-        low = continuation_speed(problem, e)
+        s, e = self.settings, self.entry
+        low = continuation_speed(Planet(radius=float(s.planet_radius), mu=float(s.planet_mu)), e)
         if low is None:
             raise NotApplicable(CONTINUATION_START)
         first = Attempt(self.vehicle, self.settings, self.aero, Entry(low, e.gamma0_deg, e.h0, e.objective), None,
