@@ -48,8 +48,8 @@ MESH_START = "mesh"
 #: The portfolio entry that is the continuation in the entry speed (``ContinuationAttempt``).
 CONTINUATION_START = "continuation"
 #: Entry speeds [m/s] a continuation may start from (``continuation_speed``).  100 m/s: its maxima are
-#: found from the simulated descent and continue to the 1000 m/s ones 2.5-7 % longer than any other start
-#: (docs/optimal-control.md, "Portfolio of starts").
+#: found from the simulated descent and continue to the booster's 1000 m/s ones 0.02-11 % longer than the
+#: best other start, limits off (docs/optimal-control.md, "Continuation start").
 CONTINUATION_SPEEDS = (100.0,)
 #: A continuation starts at most at v0 / CONTINUATION_RATIO (a lower entry speed, not a copy of the entry).
 CONTINUATION_RATIO = 2.0
@@ -147,7 +147,8 @@ def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck:
                 tried.append((label, Attempt(vehicle, alt, *args[2:]).run(verify)))
             continue
         try:
-            attempt = ContinuationAttempt(*args) if label == CONTINUATION_START else StartAttempt(*args, start=(label, make))
+            attempt = (ContinuationAttempt(*args) if label == CONTINUATION_START
+                       else StartAttempt(*args, start=(label, make)))
             tried.append((label, attempt.run(verify)))
         except NotApplicable:
             continue

@@ -37,7 +37,8 @@ ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
 #: never; booster minimum 1000/-30: the mesh variant 23.8 km against 24.5, burn-early 24.8; glider
 #: maximum 1000/-60: every start 195.8 km (spread 3e-13), so one start; glider minimum 100/-60:
 #: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.  The booster's continuation (from the
-#: 100 m/s maximum, portfolio.ContinuationAttempt; limits off): 1000 m/s maxima 2.5-7 % longer.
+#: 100 m/s maximum, portfolio.ContinuationAttempt; limits off): 1000 m/s maxima 0.02-11 % longer than
+#: the best other start (docs/optimal-control.md, "Continuation start").
 PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "continuation@max", "mesh@min")
 PORTFOLIO_GLIDER = ("descent", "high-drag@min")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
