@@ -27,6 +27,8 @@ limits off, one case at a time (not this script's chains): the 1000 m/s maxima a
 +0.02 / +2.9 / +8.0 / +10.9 % longer with the continuation start than the best other start, the
 continuation winning all four; 4 starts per solve, wall 293-531 s per solve (IPOPT 272-492 s), of
 which the continuation start 87-282 s IPOPT (840-1237 iterations, its 100 m/s stage 488-684).
+5000 m/s (continuation not applicable): -30 deg 2185.5 km against 2199.6 re-solved from the continued
+1000 m/s answer (-0.64 %); -60 deg equal (1187.6 km).
 
 Measured 2026-12-12, fourth session (booster refine_tol 2e-3; a maximum continues from a neighbour
 within 2x in specific energy; both vehicles in one process, nothing else running):
