@@ -7,7 +7,10 @@ continued from the 100 m/s maximum, both verified).  So one solve runs, in a fix
 
 1. the neighbour given as ``guess=`` (continuation; a sweep passes its nearest solved neighbour);
 2. each guess family of ``SolverSettings.portfolio`` (``guess_families``), in the order given;
-3. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
+3. ``"continuation"`` in the portfolio: a homotopy in the entry speed (``ContinuationAttempt``): the same
+   entry solved first at a low speed (``continuation_speed``), refined but not verified, whose longest
+   glide is easy to find, then the requested entry from that trajectory (``guess.neighbour_guess``);
+4. ``"mesh"`` in the portfolio: the first fallback mesh (``mesh_fallbacks``) from the simulated descent.
 
 An entry ``"name@min"`` or ``"name@max"`` is a start for that objective only (the glides are starts for
 the longest flights; measured: docs/optimal-control.md, "Portfolio of starts").
@@ -21,7 +24,8 @@ of them end in IPOPT's local infeasibility (the portfolio's starts are each othe
 portfolio whose only start ends so runs ``CONFIRMING_START``, the alternative descent, with IPOPT's
 ``expect_infeasible_problem``).  The answer is then "infeasible", naming the limit that binds at the
 first infeasible start's last point (another mesh does not cure it).  The answer's
-``verification["portfolio"]`` records every start (label, status, downrange, work), the distinct
+``verification["portfolio"]`` records every start (label, status, downrange, work; a continuation its
+low-speed stage), the distinct
 verified local optima (``optima_deg``: equal within ``OPTIMA_RTOL``), their relative ``spread`` and the
 winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 """
@@ -29,9 +33,10 @@ winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 from __future__ import annotations
 
 
-from envelope.downrange.guess import neighbour_guess, simulated_guess
+from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_guess, simulated_guess
 from envelope.downrange.guess_families import family_guess
-from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, infeasible_reason
+from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, Entry, infeasible_reason
+from envelope.planet import Planet
 from envelope.solution import Solution
 
 #: Two verified answers closer than this (relative) are one local optimum.
@@ -40,6 +45,14 @@ OPTIMA_RTOL = 1e-3
 ATTEMPT_LABELS = {"descent": "simulated descent"}
 #: The portfolio entry that is a mesh variant, not a guess family.
 MESH_START = "mesh"
+#: The portfolio entry that is the continuation in the entry speed (``ContinuationAttempt``).
+CONTINUATION_START = "continuation"
+#: Entry speeds [m/s] a continuation may start from (``continuation_speed``).  100 m/s: its maxima are
+#: found from the simulated descent and continue to the booster's 1000 m/s ones 0.02-11 % longer than the
+#: best other start, limits off (docs/optimal-control.md, "Continuation start").
+CONTINUATION_SPEEDS = (100.0,)
+#: A continuation starts at most at v0 / CONTINUATION_RATIO (a lower entry speed, not a copy of the entry).
+CONTINUATION_RATIO = 2.0
 #: The start that confirms (or refutes) the local infeasibility a lone start reports (``_confirmation``).
 CONFIRMING_START = ("alternative descent", lambda prob, x0: simulated_guess(prob, x0, variant="alternative"))
 
@@ -67,6 +80,52 @@ class StartAttempt(Attempt):
                     "solve_seconds": float(r.solve_seconds)}]
 
 
+def continuation_speed(planet, entry: Entry) -> float | None:
+    """The entry speed [m/s] the continuation to ``entry`` starts from, or None: the highest of
+    ``CONTINUATION_SPEEDS`` at most v0 / ``CONTINUATION_RATIO`` whose specific energy above the landing
+    site (``envelope.planet.Planet.specific_energy`` less its value at rest on the ground, as
+    ``guess.specific_energy``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by which a
+    neighbour is near for a maximum: at 80 km 100 m/s reaches up to ~1250 m/s; from 100 m/s to 5000 m/s,
+    10x in energy, is not a continuation)."""
+    def energy(v: float) -> float:
+        return planet.specific_energy(v, entry.h0) - planet.specific_energy(0.0, 0.0)
+
+    lows = [v for v in CONTINUATION_SPEEDS if v * CONTINUATION_RATIO <= entry.v0
+            and 0.0 < energy(entry.v0) <= NEAR_ENERGY_RATIO * energy(v)]
+    return max(lows) if lows else None
+
+
+class ContinuationAttempt(StartAttempt):
+    """The continuation start (module docstring): ``run`` first solves the same entry at
+    ``continuation_speed`` (an ``Attempt`` from the simulated descent on the same cached NLP: the entry
+    state is a parameter, so it costs solves, not a build; refined, not verified: only its trajectory is
+    used), then this entry from that trajectory.  The low-speed solve's IPOPT work is counted in this
+    start's, its attempts are listed before this entry's, and ``verification["continuation"]`` records it.
+    Raises ``NotApplicable`` when no continuation speed applies or the low-speed solve gives no trajectory."""
+
+    def __init__(self, *args):
+        super().__init__(*args, start=(CONTINUATION_START, None))
+
+    def run(self, verify: bool) -> Solution:
+        s, e = self.settings, self.entry
+        low = continuation_speed(Planet(radius=float(s.planet_radius), mu=float(s.planet_mu)), e)
+        if low is None:
+            raise NotApplicable(CONTINUATION_START)
+        first = Attempt(self.vehicle, self.settings, self.aero, Entry(low, e.gamma0_deg, e.h0, e.objective), None,
+                        dict(self.base, v0=low), self.precheck).run(verify=False)
+        if not first.arrays:
+            raise NotApplicable(CONTINUATION_START)
+        self.make_guess = lambda prob, x0: neighbour_guess(prob, first.arrays, x0)
+        self.iterations, self.solve_seconds = int(first.iterations), float(first.solve_seconds)
+        sol = super().run(verify)
+        before = [dict(a, guess=f"{a['guess']} at {low:g} m/s") for a in first.verification.get("attempts", [])]
+        sol.verification["attempts"] = before + list(sol.verification.get("attempts", []))
+        sol.verification["continuation"] = {"from_v0": low, "downrange_deg": first.downrange_deg,
+                                            "iterations": int(first.iterations),
+                                            "solve_seconds": float(first.solve_seconds)}
+        return sol
+
+
 def _mesh_variant(settings, ends: str, clustering: float):
     return settings.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering),
                                            mesh_fallbacks=[], portfolio=()))
@@ -88,7 +147,9 @@ def solve_portfolio(vehicle, settings, aero, entry, guess, base: dict, precheck:
                 tried.append((label, Attempt(vehicle, alt, *args[2:]).run(verify)))
             continue
         try:
-            tried.append((label, StartAttempt(*args, start=(label, make)).run(verify)))
+            attempt = (ContinuationAttempt(*args) if label == CONTINUATION_START
+                       else StartAttempt(*args, start=(label, make)))
+            tried.append((label, attempt.run(verify)))
         except NotApplicable:
             continue
     if not tried:  # no family applies (e.g. the pitch model): the solver's own guesses
@@ -150,7 +211,7 @@ def _starts(settings, guess: dict | None, objective: str) -> list[tuple[str, obj
         name, _, only = entry.partition("@")
         if only and only != objective:
             continue
-        out.append((name, None if name == MESH_START else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
+        out.append((name, None if name in (MESH_START, CONTINUATION_START) else (lambda prob, x0, n=name: family_guess(prob, x0, n))))
     return out
 
 
@@ -161,6 +222,15 @@ def distinct_optima(values: list[float], rtol: float = OPTIMA_RTOL) -> list[floa
     for x in sorted(values):
         if not out or abs(x - out[-1]) > rtol * max(abs(x), abs(out[-1]), 1e-12):
             out.append(x)
+    return out
+
+
+def _start_record(label: str, s: Solution) -> dict:
+    """One start of ``verification["portfolio"]["starts"]`` (a continuation with its low-speed stage)."""
+    out = {"start": label, "status": s.status, "downrange_deg": s.downrange_deg, "iterations": int(s.iterations),
+           "solve_seconds": float(s.solve_seconds)}
+    if "continuation" in s.verification:
+        out["continuation"] = s.verification["continuation"]
     return out
 
 
@@ -178,8 +248,7 @@ def _best(tried: list[tuple[str, Solution]], objective: str, settings: dict, i_n
     optima = distinct_optima(values)
     spread = (max(values) - min(values)) / abs(best.downrange_deg) if len(values) > 1 and best.downrange_deg else 0.0
     best.verification["portfolio"] = {
-        "starts": [{"start": lab, "status": s.status, "downrange_deg": s.downrange_deg, "iterations": int(s.iterations),
-                    "solve_seconds": float(s.solve_seconds)} for lab, s in tried],
+        "starts": [_start_record(lab, s) for lab, s in tried],
         "optima_deg": optima, "spread": float(spread), "best_start": label if verified else None}
     best.verification["mesh_attempts"] = [
         {"mesh_cluster_ends": s.verification.get("mesh_cluster_ends"), "status": s.status, "reason": s.reason,
