@@ -9,6 +9,8 @@ OUT    ?= out
 LOCK   ?= requirements.lock
 EXTRAS := test,dask,jsbsim
 STAMP  := $(VENV)/.installed
+# test processes (pytest-xdist; one test file per process so a file's module fixtures are solved once)
+TEST_WORKERS ?= auto
 
 .PHONY: demo test bench charts install lock check-lock clean
 
@@ -30,7 +32,7 @@ demo: $(STAMP)
 
 ## the whole test suite
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 ## the installed versions are exactly the locked ones (also run by every install and by the tests)
 check-lock: $(STAMP)
