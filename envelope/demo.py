@@ -11,16 +11,35 @@ import argparse
 import logging
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from envelope.outputs import write_text
 
 log = logging.getLogger("envelope.demo")
 
-#: the small envelope of the demo (about a minute on 2 cores, measured 65 s): entry speeds (m/s) x flight-path angles
-#: (deg, positive up), at 80 km, min and max downrange each
-DEMO_V0 = (100.0, 1000.0)
-DEMO_GAMMA0_DEG = (-30.0,)
+
+@dataclass(frozen=True)
+class DemoGrid:
+    """The small envelope of one vehicle in the demo: entry speeds [m/s] x flight-path angles [deg, positive
+    up] at one entry altitude [m], min and max downrange each."""
+
+    v0: tuple[float, ...]
+    gamma0_deg: tuple[float, ...]
+    h0: float
+
+
+#: Per-vehicle demo grids, each at entry states its vehicle can fly within its built-in limits
+#: (docs/results/shuttle-flyable.md).  The booster keeps the thesis's 80 km, 100 and 1000 m/s at -30 deg.
+#: The shuttle, limits on, lands from none of the thesis grid's 80 km states at 10-1000 m/s (it falls
+#: some 40 km before the air can carry it and cannot pull out within 2.5 g and 375 psf); its grid is a
+#: TAEM-like state instead, low and slow on a shallow path, where the Orbiter is at the hand-over from
+#: entry guidance (about 25 km, 750 m/s).  The thesis booster is infeasible by design (pre-check, no IPOPT).
+DEMO_GRIDS = {
+    "ariane-lfbb": DemoGrid(v0=(100.0, 1000.0), gamma0_deg=(-30.0,), h0=80e3),
+    "shuttle": DemoGrid(v0=(700.0, 1000.0), gamma0_deg=(-5.0,), h0=30e3),
+    "ariane-lfbb-thesis": DemoGrid(v0=(100.0, 1000.0), gamma0_deg=(-30.0,), h0=80e3),
+}
 
 
 def _tables(out: Path, lines: list[str]) -> dict:
@@ -54,18 +73,19 @@ def _tables(out: Path, lines: list[str]) -> dict:
 def _envelope(out: Path, lines: list[str]) -> None:
     from envelope.sweep import generate
 
-    lines.append("## Flight envelope (small demo grid)\n")
-    lines.append(f"Entry speeds {list(DEMO_V0)} m/s, flight-path angles {list(DEMO_GAMMA0_DEG)} deg, h0 = 80 km; "
+    lines.append("## Flight envelope (small demo grids)\n")
+    lines.append("Each vehicle's grid is at entry states it can fly within its built-in limits (docs/limits.md); "
                  "every converged point re-propagated and re-solved from a third of the flight (Bellman). "
                  "The store makes a second `make demo` reuse every finished solve.\n")
-    for name in ("ariane-lfbb", "shuttle", "ariane-lfbb-thesis"):
+    for name, grid in DEMO_GRIDS.items():
         log.info("envelope %s:", name)
-        env = generate(name, v0=list(DEMO_V0), gamma0_deg=list(DEMO_GAMMA0_DEG), h0=80e3,
+        env = generate(name, v0=list(grid.v0), gamma0_deg=list(grid.gamma0_deg), h0=grid.h0,
                        store=out / "envelope" / f"{name}.sqlite", workers=None, out_dir=out / "envelope" / name)
         lines.append(f"### {name}\n")
+        lines.append(f"Entry speeds {list(grid.v0)} m/s, flight-path angles {list(grid.gamma0_deg)} deg, "
+                     f"h0 = {grid.h0 / 1e3:g} km.\n")
         lines.append(env.summary_markdown())
         lines.append(f"\nFigures and report: `envelope/{name}/`\n")
-
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m envelope.demo")
