@@ -324,17 +324,26 @@ def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
     return out
 
 
-def _configure_logging(verbose: int, quiet: bool) -> None:
+def _configure_logging(verbose: int, quiet: bool):
+    """Send the ``envelope`` and ``aerokit`` loggers to stderr at the level -v/-q set; returns the function
+    that restores them as they were.  Regression: the handler outlived ``main`` (called in-process by tests
+    or by a program embedding the CLI), bound to a stderr that was later closed, and every later log
+    record of the process printed a "Logging error" traceback."""
     level = logging.ERROR if quiet else max(logging.DEBUG, logging.WARNING - 10 * verbose)
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("%(name)s: %(levelname)s: %(message)s"))
-    for name in _LOGGERS:
-        logger = logging.getLogger(name)
-        for old in [h for h in logger.handlers if getattr(h, "_envelope_cli", False)]:
-            logger.removeHandler(old)
-        handler._envelope_cli = True  # type: ignore[attr-defined]
+    loggers = [logging.getLogger(name) for name in _LOGGERS]
+    saved = [logger.level for logger in loggers]
+    for logger in loggers:
         logger.addHandler(handler)
         logger.setLevel(level)
+
+    def restore() -> None:
+        for logger, old_level in zip(loggers, saved):
+            logger.removeHandler(handler)
+            logger.setLevel(old_level)
+
+    return restore
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
@@ -348,11 +357,19 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(join_negative_values(list(sys.argv[1:] if argv is None else argv), _value_options(parser)))
-    _configure_logging(args.verbose, args.quiet)
-    debug = args.verbose > 0 or os.environ.get("AEROKIT_DEBUG", "") not in ("", "0")
     if not getattr(args, "_handler", None):
         parser.print_help()
         return 2
+    restore_logging = _configure_logging(args.verbose, args.quiet)
+    try:
+        return _run_handler(args)
+    finally:
+        restore_logging()
+
+
+def _run_handler(args) -> int:
+    """The command's handler; user errors, interrupts and a closed pipe become one line and an exit status."""
+    debug = args.verbose > 0 or os.environ.get("AEROKIT_DEBUG", "") not in ("", "0")
     try:
         return int(args._handler(args) or 0)
     except BrokenPipeError:  # `envelope show s.sqlite | head`: the reader left; say nothing more

@@ -171,6 +171,23 @@ def test_run_passes_the_portfolio_and_the_improvement_switch_to_generate(tmp_pat
     assert seen[1]["settings"] is None and seen[1]["improve"] is None
 
 
+def test_main_leaves_the_loggers_as_it_found_them(tmp_path, capsys):
+    """Regression: `main` called in-process left its stderr handler on the ``aerokit`` and ``envelope``
+    loggers; once pytest closed that captured stream, every later log record of the process (the aerokit
+    CLI's error lines in tests/test_cli.py, run after this file by one pytest-xdist worker) printed a
+    "Logging error" traceback instead of its one line."""
+    import logging
+
+    def state():
+        return {n: (list(logging.getLogger(n).handlers), logging.getLogger(n).level) for n in ("aerokit", "envelope")}
+
+    before = state()
+    assert main(["-v", "show", str(tmp_path / "none.sqlite")]) == 2
+    assert main(["-q", "show", str(tmp_path / "none.sqlite")]) == 2
+    assert state() == before
+    capsys.readouterr()
+
+
 def test_check_table_works_on_the_tables_aerokit_writes(tmp_path, capsys):
     """Regression (issue 16): `aerokit table` writes alpha -90..90; the check wanted -180..180 and exited
     2.  It now builds the surrogate on the table's own grid (continued round the circle)."""
