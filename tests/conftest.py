@@ -37,3 +37,14 @@ def shuttle():
 @pytest.fixture
 def booster():
     return aerokit.load_vehicle("ariane-lfbb")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Files with long solves (a test marked ``slow``) first, each file's tests kept together and in order.
+
+    `make test` hands whole files to its pytest-xdist processes (``--dist loadfile``) in this order; giving
+    out the long files first (the longest-processing-time-first rule) keeps one process from starting a
+    several-minute file when the other has nothing left to do.  A plain one-process run is unchanged but
+    for the order of the files."""
+    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow_files)  # stable: order within a file kept

@@ -21,7 +21,7 @@ from envelope.downrange.precheck import booster_thrust_to_weight
 from envelope.dynamics import G0, local_horizontal, pitch_point_mass, point_mass
 from envelope.atmosphere import get_atmosphere
 from envelope.planet import EARTH
-from solve_options import ONE_START, unlimited_shuttle
+from solve_options import ONE_START, unlimited, unlimited_shuttle
 
 
 # ------------------------------------------------------------------------------------- cheap checks
@@ -119,12 +119,19 @@ def test_clustered_mesh_shrinks_toward_touchdown():
 
 
 # ------------------------------------------------------------------------------------- booster solves
+#: The formulation's contracts (vertical touchdown, refinement, verification, NLP reuse) on the booster
+#: with its limits off and one start: the limits have their own tests (tests/test_flyable.py,
+#: tests/test_limits_between_nodes.py) and with them on these four solves took 303 s of the suite's wall.
+BOOSTER = unlimited("ariane-lfbb")
+
+
 @pytest.fixture(scope="module")
 def booster():
-    return {(v0, obj): solve_downrange("ariane-lfbb", v0, -30.0, 80e3, obj, settings=ONE_START)
+    return {(v0, obj): solve_downrange(BOOSTER, v0, -30.0, 80e3, obj, settings=ONE_START)
             for v0 in (100.0, 1000.0) for obj in ("min", "max")}
 
 
+@pytest.mark.slow
 def test_booster_min_downrange_converges_and_verifies(booster):
     for v0 in (100.0, 1000.0):
         s = booster[(v0, "min")]
@@ -135,6 +142,7 @@ def test_booster_min_downrange_converges_and_verifies(booster):
         assert ver["feasibility"]["downrange_abs_error_m"] <= max(0.01 * s.downrange_km * 1e3, 500.0)
 
 
+@pytest.mark.slow
 def test_booster_landings_are_vertical_touchdowns(booster):
     v = aerokit.load_vehicle("ariane-lfbb")
     for s in booster.values():
@@ -149,12 +157,14 @@ def test_booster_landings_are_vertical_touchdowns(booster):
         assert a["h"].max() <= 90e3 + 1e-3  # no skip above h0 + 10 km
 
 
+@pytest.mark.slow
 def test_booster_max_downrange_exceeds_min_and_grows_with_entry_speed(booster):
     for v0 in (100.0, 1000.0):
         assert booster[(v0, "max")].downrange_deg > booster[(v0, "min")].downrange_deg
     assert booster[(1000.0, "max")].downrange_deg > booster[(100.0, "max")].downrange_deg
 
 
+@pytest.mark.slow
 def test_refined_solves_start_relaxed_exactly_when_the_first_answer_is_far_off(booster):
     """DownrangeProblem.refine: the warm start of the refined solves is "relaxed" when the first mesh's
     largest collocation residual exceeds settings["refine_relaxed_error"], else "tight"; decided once
@@ -184,6 +194,7 @@ def test_refine_relaxed_error_refuses_a_bad_value_by_name():
             solver_settings("ariane-lfbb", refine_relaxed_error=bad)
 
 
+@pytest.mark.slow
 def test_booster_status_is_never_converged_without_passing_verification(booster):
     for s in booster.values():
         assert s.converged == bool(s.verification.get("passed"))
@@ -191,13 +202,14 @@ def test_booster_status_is_never_converged_without_passing_verification(booster)
             assert s.status == "failed" and "verification failed" in s.reason
 
 
+@pytest.mark.slow
 def test_resolve_reuses_the_nlp_and_a_near_neighbour_is_tried_first(booster):
     """Another entry state with the same settings builds nothing (the cached NLP is re-solved with new
     parameters); a near neighbour's answer is the first guess tried, and IPOPT converges from it.
     (Whether it takes fewer iterations than the simulated descent is IPOPT's path, not a promise.)"""
     builds = problems.cache.builds
-    cold = solve_downrange("ariane-lfbb", 1100.0, -30.0, 80e3, "min", verify=False)
-    warm = solve_downrange("ariane-lfbb", 1100.0, -30.0, 80e3, "min", verify=False,
+    cold = solve_downrange(BOOSTER, 1100.0, -30.0, 80e3, "min", verify=False)
+    warm = solve_downrange(BOOSTER, 1100.0, -30.0, 80e3, "min", verify=False,
                            guess=booster[(1000.0, "min")].arrays)
     assert problems.cache.builds == builds
     assert cold.build_seconds == 0.0 and warm.build_seconds == 0.0
@@ -213,6 +225,7 @@ def glider_max():
     return solve_downrange(unlimited_shuttle(), 1000.0, -30.0, 80e3, "max")
 
 
+@pytest.mark.slow
 def test_glider_point_mass_converges_and_verifies(glider_max):
     s = glider_max
     assert s.status == "converged", s.reason
@@ -226,6 +239,7 @@ def test_glider_point_mass_converges_and_verifies(glider_max):
     assert 50.0 < s.downrange_km < 780.0
 
 
+@pytest.mark.slow
 def test_verification_detects_corrupted_controls(glider_max):
     s = glider_max
     bad = type(s)(**{**s.__dict__, "arrays": {k: v.copy() for k, v in s.arrays.items()}})
@@ -236,6 +250,7 @@ def test_verification_detects_corrupted_controls(glider_max):
     assert good["passed"]
 
 
+@pytest.mark.slow
 def test_path_check_judges_the_ground_strictly_and_the_no_skip_cap_by_its_own_tolerance(glider_max):
     """The ground (h >= -5 m) and the modelling cap (h <= h0 + margin + 100 m) have separate
     tolerances: a profile 50 m above the cap passes, 150 m fails; 10 m below the ground fails."""
