@@ -108,6 +108,10 @@ def _run(parser: argparse.ArgumentParser):
                         help=f"relative downrange difference that is bisected (default {Bisection.rel_tol:g})")
     parser.add_argument("--refine-abs-km", type=float, default=Bisection.abs_tol_km, metavar="KM",
                         help=f"absolute downrange difference that is bisected, km (default {Bisection.abs_tol_km:g})")
+    parser.add_argument("--improve", action=argparse.BooleanOptionalAction, default=True,
+                        help="after the grid, re-solve each case from its solved neighbours until nothing improves "
+                             "(envelope.improve; default on)")
+    _portfolio_option(parser)
 
     def handler(args) -> int:
         from envelope.sweep import generate
@@ -117,13 +121,26 @@ def _run(parser: argparse.ArgumentParser):
                        store=args.store, workers=args.workers, executor=args.scheduler or "local",
                        retry_failed=args.retry_failed, out_dir=args.out, progress=not args.quiet,
                        connect_timeout=args.connect_timeout, worker_timeout=args.worker_timeout,
-                       refine=refine if refine.max_levels else None)
+                       refine=refine if refine.max_levels else None, settings=_portfolio_settings(args),
+                       improve=None if args.improve else False)
         print(env.summary_markdown())
         if args.out:
             print(f"\nwrote {args.out}/report.md, envelope.csv and figures")
         return 0
 
     return handler
+
+
+def _portfolio_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--portfolio", type=_names, default=None, metavar="NAMES",
+                        help="starts solved per case, best verified answer kept (comma-separated guess families, "
+                             "e.g. descent or descent,glide-then-burn@max; default the vehicle kind's portfolio, "
+                             "docs/optimal-control.md)")
+
+
+def _portfolio_settings(args) -> dict | None:
+    """The ``settings=`` of ``--portfolio`` (None: the defaults); its names are checked by solver_settings."""
+    return None if args.portfolio is None else {"portfolio": list(args.portfolio)}
 
 
 def _group_folder(env, several_settings: bool) -> str:
@@ -184,13 +201,15 @@ def _solve(parser: argparse.ArgumentParser):
     parser.add_argument("--objective", choices=("min", "max"), default="max")
     parser.add_argument("--model", default=None, help="dynamics model (default: the vehicle's)")
     parser.add_argument("--out", default=None, help="folder for the trajectory plots and solution.json")
+    _portfolio_option(parser)
 
     def handler(args) -> int:
         from envelope.downrange import solve_downrange
         from envelope.outputs import path_under, write_text
         from envelope.region import Envelope
 
-        sol = solve_downrange(args.vehicle, args.v0, args.gamma0, args.h0, args.objective, model=args.model)
+        sol = solve_downrange(args.vehicle, args.v0, args.gamma0, args.h0, args.objective, model=args.model,
+                              settings=_portfolio_settings(args))
         km = "-" if sol.downrange_km is None else f"{sol.downrange_km:.2f} km ({sol.downrange_deg:.4f} deg)"
         print(f"{sol.vehicle}: v0 {sol.v0:g} m/s, gamma0 {sol.gamma0_deg:g} deg, h0 {sol.h0:g} m, "
               f"{sol.objective} downrange: {sol.status}; {km}")
@@ -200,9 +219,11 @@ def _solve(parser: argparse.ArgumentParser):
             print(f"  tf {sol.tf:.1f} s, iterations {sol.iterations}, solve {sol.solve_seconds:.2f} s, "
                   f"verified: {sol.verified}")
             for k, v in sol.verification.items():
-                if isinstance(v, dict):
+                if isinstance(v, dict) and k not in ("limits", "flown"):
                     print(f"  {k}: " + ", ".join(f"{a}={b:.3g}" if isinstance(b, float) else f"{a}={b}"
                                                  for a, b in v.items() if not isinstance(b, (list, dict))))
+        for line in _flown_lines(sol):
+            print(f"  {line}")
         if args.out:
             write_text(path_under(args.out, "solution.json"), sol.to_json())
             if sol.converged:
@@ -212,6 +233,29 @@ def _solve(parser: argparse.ArgumentParser):
         return 0 if sol.status != "failed" else 1
 
     return handler
+
+
+def _flown_lines(sol) -> list[str]:
+    """What `envelope solve` prints of the limits: the peaks flown, the touchdown, the active limits, the
+    limit check; for an infeasible entry the limit that binds."""
+    from envelope.report import flown_columns
+
+    if sol.status == "infeasible":
+        return [f"binds: {sol.verification.get('binding', '-')}"]
+    if sol.peak_load_factor is None:
+        return []
+    c = {k: ("-" if v is None else v) for k, v in flown_columns(sol).items()}
+    fmt = {k: (f"{v:.3g}" if isinstance(v, float) else str(v)) for k, v in c.items()}
+    lim = sol.verification.get("limits") or {}
+    out = [f"flown: load factor {fmt['peak_load_factor_g']} g, dynamic pressure {fmt['peak_dynamic_pressure_kPa']} kPa, "
+           f"heat rate {fmt['peak_heat_rate_kW_m2']} kW/m^2, alpha {fmt['alpha_min_deg']}..{fmt['alpha_max_deg']} deg, "
+           f"propellant left {fmt['propellant_left_kg']} kg",
+           f"touchdown: attitude {fmt['touchdown_attitude_deg']} deg above the horizon, flight-path angle "
+           f"{fmt['touchdown_gamma_deg']} deg",
+           f"limits: active {', '.join(sol.active_limits) or 'none'}; check "
+           f"{'passed' if lim.get('passed') else 'FAILED: ' + ', '.join(lim.get('failed', []))}"]
+    out += [f"  {note}" for note in lim.get("notes", [])]
+    return out
 
 
 @command("check-table", help="fidelity of the optimiser's B-spline surrogate of a table against direct evaluation")
@@ -280,17 +324,26 @@ def join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
     return out
 
 
-def _configure_logging(verbose: int, quiet: bool) -> None:
+def _configure_logging(verbose: int, quiet: bool):
+    """Send the ``envelope`` and ``aerokit`` loggers to stderr at the level -v/-q set; returns the function
+    that restores them as they were.  Regression: the handler outlived ``main`` (called in-process by tests
+    or by a program embedding the CLI), bound to a stderr that was later closed, and every later log
+    record of the process printed a "Logging error" traceback."""
     level = logging.ERROR if quiet else max(logging.DEBUG, logging.WARNING - 10 * verbose)
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("%(name)s: %(levelname)s: %(message)s"))
-    for name in _LOGGERS:
-        logger = logging.getLogger(name)
-        for old in [h for h in logger.handlers if getattr(h, "_envelope_cli", False)]:
-            logger.removeHandler(old)
-        handler._envelope_cli = True  # type: ignore[attr-defined]
+    loggers = [logging.getLogger(name) for name in _LOGGERS]
+    saved = [logger.level for logger in loggers]
+    for logger in loggers:
         logger.addHandler(handler)
         logger.setLevel(level)
+
+    def restore() -> None:
+        for logger, old_level in zip(loggers, saved):
+            logger.removeHandler(handler)
+            logger.setLevel(old_level)
+
+    return restore
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
@@ -304,11 +357,19 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(join_negative_values(list(sys.argv[1:] if argv is None else argv), _value_options(parser)))
-    _configure_logging(args.verbose, args.quiet)
-    debug = args.verbose > 0 or os.environ.get("AEROKIT_DEBUG", "") not in ("", "0")
     if not getattr(args, "_handler", None):
         parser.print_help()
         return 2
+    restore_logging = _configure_logging(args.verbose, args.quiet)
+    try:
+        return _run_handler(args)
+    finally:
+        restore_logging()
+
+
+def _run_handler(args) -> int:
+    """The command's handler; user errors, interrupts and a closed pipe become one line and an exit status."""
+    debug = args.verbose > 0 or os.environ.get("AEROKIT_DEBUG", "") not in ("", "0")
     try:
         return int(args._handler(args) or 0)
     except BrokenPipeError:  # `envelope show s.sqlite | head`: the reader left; say nothing more

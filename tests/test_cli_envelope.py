@@ -50,6 +50,10 @@ def _error_line(capsys) -> str:
     (["run", "shuttle", "--v0", "100", "--gamma0", "-30,-95", "--store", "{tmp}/s.sqlite"],
      r"gamma0_deg = -95 deg is outside the allowed range [-90, 90] deg"),
     (["solve", "shuttle", "--v0", "1e-3", "--gamma0", "-30"], "v0 = 0.001 m/s is outside the allowed range"),
+    (["solve", "shuttle", "--v0", "100", "--gamma0", "-30", "--portfolio", "descent,nosuch"],
+     "portfolio = ['descent', 'nosuch']: each once, from ['descent'"),
+    (["run", "shuttle", "--v0", "100", "--gamma0", "-30", "--store", "{tmp}/s.sqlite", "--portfolio", "burn-early"],
+     "portfolio = ['burn-early']"),
     (["show", "{tmp}/none.sqlite"], "does not exist"),
     (["check-table", "{tmp}/none.npz"], "none.npz"),
 ])
@@ -149,6 +153,39 @@ def test_run_logs_with_v_and_is_silent_with_q(tmp_path, capsys, monkeypatch):
     assert main(["-q", *base, "--store", str(tmp_path / "b.sqlite")]) == 0
     captured = capsys.readouterr()
     assert captured.err == "" and "Solves: 1 of vehicle hash" in captured.out
+
+
+def test_run_passes_the_portfolio_and_the_improvement_switch_to_generate(tmp_path, capsys, monkeypatch):
+    """`--portfolio descent` is the sweep's ``settings`` (and so part of its store key); `--no-improve`
+    turns the neighbour pass off, and without it generate keeps its default (on for the real solver)."""
+    import envelope.sweep as sweep
+    from quick_solver import quick_solve
+
+    seen = []
+    real = sweep.generate
+    monkeypatch.setattr(sweep, "generate", lambda *a, **k: seen.append(k) or real(*a, **{**k, "solver": quick_solve}))
+    base = ["-q", "run", "shuttle", "--v0", "100", "--gamma0", "-30", "--workers", "1", "--objectives", "max"]
+    assert main([*base, "--store", str(tmp_path / "a.sqlite"), "--portfolio", "descent", "--no-improve"]) == 0
+    assert main([*base, "--store", str(tmp_path / "b.sqlite")]) == 0
+    assert seen[0]["settings"] == {"portfolio": ["descent"]} and seen[0]["improve"] is False
+    assert seen[1]["settings"] is None and seen[1]["improve"] is None
+
+
+def test_main_leaves_the_loggers_as_it_found_them(tmp_path, capsys):
+    """Regression: `main` called in-process left its stderr handler on the ``aerokit`` and ``envelope``
+    loggers; once pytest closed that captured stream, every later log record of the process (the aerokit
+    CLI's error lines in tests/test_cli.py, run after this file by one pytest-xdist worker) printed a
+    "Logging error" traceback instead of its one line."""
+    import logging
+
+    def state():
+        return {n: (list(logging.getLogger(n).handlers), logging.getLogger(n).level) for n in ("aerokit", "envelope")}
+
+    before = state()
+    assert main(["-v", "show", str(tmp_path / "none.sqlite")]) == 2
+    assert main(["-q", "show", str(tmp_path / "none.sqlite")]) == 2
+    assert state() == before
+    capsys.readouterr()
 
 
 def test_check_table_works_on_the_tables_aerokit_writes(tmp_path, capsys):

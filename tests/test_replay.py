@@ -19,8 +19,9 @@ from envelope.collocation import radau_tables
 from envelope.collocation.replay import ElementReplay, driving_coefficients
 from envelope.downrange import problem_for, solve_downrange
 from envelope.downrange.guess import simulated_guess
-from envelope.downrange.solution_checks import repropagate
+from envelope.downrange.solution_checks import SAMPLES_PER_ELEMENT, dense_replay, limits_check, repropagate
 from envelope.simulate import propagate
+from solve_options import ONE_START, unlimited
 
 
 # ------------------------------------------------------------------------------ analytic replays
@@ -68,10 +69,11 @@ def test_saturated_driving_input_is_clipped_inside_the_compiled_law():
 
 
 # ------------------------------------------------------------------------------ downrange equivalence
-def _reference_repropagate(problem, res, rtol=1e-8, attitude="Theta"):
+def _reference_repropagate(problem, res, rtol=1e-8, attitude="Theta", dense=None):
     """The replay ``repropagate`` replaced: ``propagate`` per element, the controls interpolated in
     numpy at every right-hand-side evaluation (``attitude="alpha"``: the attitude shifted by the
-    flow-angle difference, holding the optimal angle of attack)."""
+    flow-angle difference, holding the optimal angle of attack).  With a list ``dense``, each element's
+    trajectory resampled at SAMPLES_PER_ELEMENT + 1 times: (times, states, controls as flown)."""
     mesh, tf, n = res.mesh, res.t_final, problem.n_phys
     i_theta = problem.dynamics.control_names.index("Theta") if attitude == "alpha" else -1
     x = res.x[:n, 0].astype(float).copy()
@@ -90,6 +92,10 @@ def _reference_repropagate(problem, res, rtol=1e-8, attitude="Theta"):
         if problem.model == "local-horizontal" and math.hypot(x[0], x[1]) <= 0.0:
             x[1] = -1e-6
         tr = propagate(problem.dynamics, x, T, law, v_min=None, h_ground=-1e6, rtol=rtol)
+        if dense is not None:
+            rs = tr.resample(SAMPLES_PER_ELEMENT + 1)
+            dense.append((ta + rs.t, np.array([rs.states[nm] for nm in problem.phys_state_names]),
+                          np.array([rs.controls[nm] for nm in problem.dynamics.control_names])))
         x = np.array([tr.states[nm][-1] for nm in problem.phys_state_names])
         out.append(x.copy())
     return np.array(out).T
@@ -133,6 +139,35 @@ def test_compiled_replay_agrees_with_the_reference_replay_to_the_integrator_tole
         assert np.all(diff <= 1e-7 * np.abs(ref[:, -1]) + atol), (method, dict(zip(prob.phys_state_names, diff)))
 
 
+@pytest.mark.parametrize("vehicle,attitude", [("ariane-lfbb", "Theta"), ("ariane-lfbb", "alpha"), ("shuttle", "Theta")])
+def test_dense_samples_of_the_compiled_replay_agree_with_the_reference_replay(vehicle, attitude):
+    """The dense replay the limits are checked on (SAMPLES_PER_ELEMENT + 1 samples per element, the
+    dynamics' outputs there): the compiled replay's samples against the reference replay's resampled
+    trajectories, both at rtol 1e-10, at the same times; states, inputs and every derived output
+    (load factor terms, dynamic pressure, density, Mach, alpha, ...) agree to 1e-6 of each output's
+    largest magnitude, and the limit checks on both give the same peaks."""
+    prob = problem_for(vehicle)
+    x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)
+    res = _result_on_nodes(prob, simulated_guess(prob, x0), x0)
+    ref_pieces, pieces = [], []
+    _reference_repropagate(prob, res, rtol=1e-10, attitude=attitude, dense=ref_pieces)
+    repropagate(prob, res, rtol=1e-10, attitude=attitude, dense=pieces)
+    assert len(pieces) == len(ref_pieces) == res.mesh.size - 1
+    assert all(p[1].shape[1] == SAMPLES_PER_ELEMENT + 1 for p in pieces)
+    ref, new = dense_replay(prob, res, ref_pieces), dense_replay(prob, res, pieces)
+    np.testing.assert_allclose(new.t, ref.t, rtol=1e-12, atol=1e-9)
+    scale = np.max(np.abs(ref.x), axis=1, keepdims=True)
+    assert np.all(np.abs(new.x - ref.x) <= 1e-6 * scale + 1e-9)
+    assert set(new.y) == set(ref.y)
+    for k in ref.y:
+        tol = 1e-6 * max(float(np.max(np.abs(ref.y[k]))), 1e-12)
+        assert np.max(np.abs(new.y[k] - ref.y[k])) <= tol, k
+    lim_ref, lim_new = limits_check(prob, ref)["limits"], limits_check(prob, new)["limits"]
+    assert lim_new.keys() == lim_ref.keys() and lim_new
+    for k in lim_ref:
+        assert lim_new[k]["peak"] == pytest.approx(lim_ref[k]["peak"], rel=1e-6, abs=1e-9), k
+
+
 def test_replay_holding_the_angle_of_attack_agrees_with_the_reference_replay():
     """``attitude="alpha"`` (the booster's attitude follows the replayed flow angle) is compiled into
     the same Function: final states as the reference replay's, like the default rule."""
@@ -151,10 +186,12 @@ def test_replay_holding_the_angle_of_attack_agrees_with_the_reference_replay():
 def test_compiled_replay_of_a_booster_optimum_agrees_with_the_reference_replay():
     """An optimal booster landing (the open-loop unstable case: a thrust-to-weight above 1 against
     gravity amplifies every error): at the default rtol 1e-8 both replays land within 0.1 m of each
-    other and their downranges within 1 m."""
-    sol = solve_downrange("ariane-lfbb", 1000.0, -30.0, 80e3, "max")
+    other and their downranges within 1 m.  The booster flies with its limits off, as measured: with them
+    on this maximum fails its verification (feasibility, load factor and glide slope on the replay)."""
+    booster = unlimited("ariane-lfbb")
+    sol = solve_downrange(booster, 1000.0, -30.0, 80e3, "max", settings=ONE_START)
     assert sol.converged, sol.reason
-    prob = problem_for("ariane-lfbb")
+    prob = problem_for(booster)
     x0 = prob.entry_state(1000.0, math.radians(-30.0), 80e3)
     h_max = 80e3 + float(prob.settings.altitude_margin)
     res = prob.result_from_arrays(sol.arrays, prob.parameters(x0, "max", h_max), sol.verification["mesh"])

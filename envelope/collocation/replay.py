@@ -17,6 +17,11 @@ compiled code and no per-call numpy bookkeeping.  Each element restarts the inte
 state reached (the driving polynomials have kinks at element boundaries; stepping across them would
 cost the error control its order).
 
+Dense samples (``run(..., taus=..., dense=[])``): each element integrated on an output grid of local
+times ``taus`` (CVODES interpolates its own steps to the grid, so the samples cost no extra steps; the
+scipy path uses ``t_eval``), with the inputs of f the compiled law gave there, for the path checks
+between nodes (``envelope.downrange.solution_checks.dense_replay``).
+
 Integrators (``method``):
 
 * ``"cvodes"`` (default): SUNDIALS CVODES through ``casadi.integrator`` (Hindmarsh et al., "SUNDIALS:
@@ -93,34 +98,53 @@ class ElementReplay:
         a = ca.mtimes(A, powers)
         c = a if law is None else law(x, a)
         xdot = T * f(x, c, ca.DM(np.asarray(p, dtype=float)))
+        #: the inputs of f the law gives: (x, tau, A) -> c
+        self.inputs = ca.Function("replay_inputs", [x, tau, A], [c], ["x", "tau", "A"], ["c"])
         #: dx/dtau in physical units: (x, tau, A, T) -> dx/dtau
         self.rhs = ca.Function("replay_rhs", [x, tau, A, T], [xdot], ["x", "tau", "A", "T"], ["xdot"])
         z = ca.MX.sym("z", self.n_x)
         S = ca.DM(self.scale)
         zdot = self.rhs(z * S, tau, A, T) / S
         dae = {"x": z, "t": tau, "p": ca.vertcat(ca.vec(A), T), "ode": zdot}
-        tol = {"reltol": self.rtol, "abstol": ATOL_SCALED}
-        self._nonstiff = ca.integrator("replay_adams", "cvodes", dae, 0.0, 1.0, {**tol, **NONSTIFF})
-        self._stiff = ca.integrator("replay_bdf", "cvodes", dae, 0.0, 1.0, {**tol, **STIFF})
+        self._dae, self._tol = dae, {"reltol": self.rtol, "abstol": ATOL_SCALED}
+        #: (non-stiff, stiff) integrators per output grid of local times (``_integrators``)
+        self._grids: dict = {}
+        self._integrators((1.0,))
         #: elements the non-stiff try handed over to BDF, over this object's life
         self.stiff_elements = 0
         self._buffered = None
 
+    def _integrators(self, taus: tuple) -> tuple:
+        """The (non-stiff, stiff) CVODES integrators with the output grid ``taus``, built once per grid."""
+        found = self._grids.get(taus)
+        if found is None:
+            tag = "" if taus == (1.0,) else f"_grid{len(taus)}"
+            found = tuple(ca.integrator(f"replay_{name}{tag}", "cvodes", self._dae, 0.0, list(taus),
+                                        {**self._tol, **opts}) for name, opts in (("adams", NONSTIFF), ("bdf", STIFF)))
+            found = self._grids.setdefault(taus, found)
+        return found
+
     def element(self, x0, A, T: float, method: str = "cvodes") -> np.ndarray:
         """The state at the end of one element of duration T, driving coefficients A (n_c, d + 1)."""
+        return self.samples(x0, A, T, (1.0,), method)[:, -1]
+
+    def samples(self, x0, A, T: float, taus=(1.0,), method: str = "cvodes") -> np.ndarray:
+        """The states (n_x, len(taus)) of one element at the local times ``taus`` (increasing, in [0, 1])."""
         x0 = np.asarray(x0, dtype=float).reshape(self.n_x)
         A = np.asarray(A, dtype=float).reshape(self.n_c, self.degree + 1)
+        taus = tuple(float(v) for v in taus)
         if method == "cvodes":
+            nonstiff, stiff = self._integrators(taus)
             args = {"x0": x0 / self.scale, "p": np.concatenate([A.ravel(order="F"), [float(T)]])}
             try:
-                zf = self._nonstiff(**args)["xf"]
+                zf = nonstiff(**args)["xf"]
             except RuntimeError:  # CVODES gave up (step budget, convergence): the stiff variant
                 self.stiff_elements += 1
-                zf = self._stiff(**args)["xf"]
-            return np.asarray(zf, dtype=float).reshape(-1) * self.scale
-        return self._scipy_element(x0, A, float(T), method)
+                zf = stiff(**args)["xf"]
+            return np.asarray(zf, dtype=float).reshape(self.n_x, len(taus)) * self.scale[:, None]
+        return self._scipy_element(x0, A, float(T), method, taus)
 
-    def _scipy_element(self, x0, A, T, method):
+    def _scipy_element(self, x0, A, T, method, taus):
         if self._buffered is None:
             buf, run = self.rhs.buffer()
             args = [np.zeros(self.rhs.nnz_in(i)) for i in range(4)]
@@ -139,24 +163,34 @@ class ElementReplay:
             run()
             return res.copy()
 
-        sol = solve_ivp(f, (0.0, 1.0), x0, method=method, rtol=self.rtol, atol=self.atol)
+        sol = solve_ivp(f, (0.0, 1.0), x0, method=method, rtol=self.rtol, atol=self.atol, t_eval=taus)
         if not sol.success:
             raise RuntimeError(f"replay: integration failed at tau = {sol.t[-1]:.6g}: {sol.message}")
-        return sol.y[:, -1]
+        return sol.y
 
-    def run(self, x0, coefficients, durations, method: str = "cvodes", before_element=None) -> np.ndarray:
+    def run(self, x0, coefficients, durations, method: str = "cvodes", before_element=None, *,
+            taus=(1.0,), dense: list | None = None) -> np.ndarray:
         """States at every element boundary, (n_x, n_el + 1), from x0 through the elements with
         ``coefficients`` (n_el, n_c, d + 1) and ``durations`` (n_el,).  ``before_element(i, x)`` may
-        adjust (return) or reject (raise) the state entering element i."""
+        adjust (return) or reject (raise) the state entering element i.  Each element is integrated on
+        the output grid ``taus`` (increasing, ending at 1); with a list ``dense``, every element appends
+        its samples there: (states (n_x, k), inputs of f (n_in, k))."""
+        taus = tuple(float(v) for v in taus)
+        if not taus or taus[-1] != 1.0:
+            raise ValueError(f"replay: the output grid must end at tau = 1, got {taus[-1:]}")
         x = np.asarray(x0, dtype=float).reshape(self.n_x).copy()
         out = np.empty((self.n_x, len(durations) + 1))
         out[:, 0] = x
+        grid = np.array(taus)[None, :]
         for i, T in enumerate(durations):
             if before_element is not None:
                 x = before_element(i, x)
-            x = self.element(x, coefficients[i], float(T), method)
-            if not np.all(np.isfinite(x)):
+            X = self.samples(x, coefficients[i], float(T), taus, method)
+            if not np.all(np.isfinite(X)):
                 raise RuntimeError(f"replay: non-finite state at the end of element {i}")
+            if dense is not None:
+                dense.append((X, np.asarray(self.inputs.map(len(taus))(X, grid, coefficients[i]), dtype=float)))
+            x = X[:, -1]
             out[:, i + 1] = x
         return out
 

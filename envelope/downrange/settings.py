@@ -23,13 +23,24 @@ from envelope.atmosphere import DEFAULT_ATMOSPHERE, available_atmospheres
 from envelope.planet import EARTH
 
 #: Version of the downrange formulation (bump when a change alters results).
-DOWNRANGE_VERSION = "4"
+DOWNRANGE_VERSION = "5"
 
 #: Dynamics model per vehicle kind (ocp-notes: local-horizontal components for the vertical lander).
 MODEL_POWERED = "local-horizontal"
 #: Glider default.  The pitch-dynamics formulation (thesis 7.3.1) is selectable with model="pitch".
 MODEL_GLIDER = "point-mass"
 ALLOWED_MODELS = {True: ("local-horizontal",), False: ("point-mass", "pitch")}
+#: Default portfolio of starts per kind (envelope.downrange.portfolio; docs/optimal-control.md
+#: "Portfolio of starts").  Measured on main with the vehicle limits, every start of 7 cases: booster
+#: maxima, the best start was glide-then-burn (1000 m/s -30 deg: 509.6 km, descent 475.8) or burn-early
+#: (1000/-60: 400.6 against the fallback mesh's 382.5; 100/-30: 355.1 against 341.7), the mesh variant
+#: never; booster minimum 1000/-30: the mesh variant 23.8 km against 24.5, burn-early 24.8; glider
+#: maximum 1000/-60: every start 195.8 km (spread 3e-13), so one start; glider minimum 100/-60:
+#: high-drag 4.285 km against the descent's 4.289, best-ld 5.2.  The booster's continuation (from the
+#: 100 m/s maximum, portfolio.ContinuationAttempt; limits off): 1000 m/s maxima 0.02-11 % longer than
+#: the best other start (docs/optimal-control.md, "Continuation start").
+PORTFOLIO_POWERED = ("descent", "glide-then-burn@max", "burn-early@max", "continuation@max", "mesh@min")
+PORTFOLIO_GLIDER = ("descent", "high-drag@min")
 #: Fields computed from the vehicle and the other settings (ignored when passed back in).
 DERIVED = ("model_kind", "state_names", "control_names", "versions")
 
@@ -126,6 +137,18 @@ class SolverSettings(BaseModel):
     path_cap_tol: Real = Field(100.0, ge=0.0)  # above h_max = h0 + altitude_margin (a modelling bound, not the ground)
     control_bound_rtol: Real = Field(0.05, ge=0.0)
     model: Literal["local-horizontal", "point-mass", "pitch"]
+    # pitch trim (envelope/downrange/problems.py, docs/optimal-control.md): "moment" = the pitching moment
+    # about the centre of gravity balanced at every point, by the flap states (and, powered, the engine
+    # gimbal within engine.gimbal_max_deg); "none" = untrimmed (the flaps change CL and CD only, as the
+    # thesis).  Default "moment" for a vehicle with flap groups and its limits on, in the point-mass
+    # models; the pitch model balances its moment in its own dynamics (dq/dt = M / I_yy).
+    trim: Literal["moment", "none"]
+    # portfolio of starts (envelope.downrange.portfolio; issue 14): the guess families solved, each to a
+    # verified answer, the best of which is returned (a neighbour given as guess= is one more start);
+    # names from guess_families.FAMILIES of the vehicle kind, "continuation" (portfolio.ContinuationAttempt)
+    # or "mesh" (the first fallback mesh, from the
+    # simulated descent); "name@min" / "name@max": for that objective only.  Defaults PORTFOLIO_*.
+    portfolio: tuple[str, ...]
     # ---- derived (``for_vehicle``) ----------------------------------------------------------------
     model_kind: Literal["booster", "glider"]
     state_names: list[str]
@@ -170,12 +193,19 @@ class SolverSettings(BaseModel):
         values = dict(model=MODEL_POWERED if powered else MODEL_GLIDER,
                       mesh_cluster_ends="touchdown" if powered else "both",
                       mesh_fallbacks=[("both", 0.6)] if powered else [("touchdown", 0.0)],
-                      refine_tol=2e-3 if powered else 1e-3)
+                      refine_tol=2e-3 if powered else 1e-3,
+                      portfolio=PORTFOLIO_POWERED if powered else PORTFOLIO_GLIDER)
         values.update({k: val for k, val in overrides.items() if val is not None or k not in values})
         if values["model"] not in ALLOWED_MODELS[powered]:
             raise ValueError(f"model = {values['model']!r} for vehicle {v.name!r} "
                              f"({'powered' if powered else 'glider'}): allowed {ALLOWED_MODELS[powered]}")
-        states, controls = state_control_names(v, values["model"])
+        if values.get("trim") is None:
+            values["trim"] = default_trim(v, values["model"])
+        if values["trim"] == "moment" and (not v.flaps or values["model"] == "pitch"):
+            raise ValueError(f"solver_settings: trim = 'moment' needs flap groups and a point-mass model; vehicle "
+                             f"{v.name!r} has {len(v.flaps or ())} flap group(s), model {values['model']!r}")
+        _check_portfolio(values["portfolio"], powered)
+        states, controls = state_control_names(v, values["model"], values["trim"])
         import aerokit
 
         # the package's own version, not the distribution's metadata (the distribution is called aerokit-rlv;
@@ -193,6 +223,19 @@ class SolverSettings(BaseModel):
         return self.model_dump(mode="json")
 
 
+def _check_portfolio(names, powered: bool) -> None:
+    """One line naming the bad entry of a portfolio (the families of the vehicle kind, or "mesh")."""
+    from envelope.downrange.guess_families import FAMILIES
+
+    allowed = FAMILIES["booster" if powered else "glider"] + ("continuation", "mesh")
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"solver_settings: portfolio = {names!r}: a list of names from {list(allowed)}")
+    bad = [n for n in names if n.partition("@")[0] not in allowed or n.partition("@")[2] not in ("", "min", "max")]
+    if bad or len(set(names)) != len(names):
+        raise ValueError(f"solver_settings: portfolio = {list(names)!r}: each once, from {list(allowed)}, "
+                         "optionally with @min or @max")
+
+
 def _one_line(err: ValidationError) -> str:
     """'field = value: what is wrong' of the first error (pydantic's own text is several lines)."""
     e = err.errors(include_url=False)[0]
@@ -205,8 +248,27 @@ def _one_line(err: ValidationError) -> str:
 
 
 
-def state_control_names(vehicle, model: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """Names of the model's states and controls for this vehicle (without building any graph)."""
+def default_trim(vehicle, model: str) -> str:
+    """"moment" for a glider with flap groups and its limits on, in the point-mass model; else "none".
+    Not yet the booster's default (docs/optimal-control.md): trimmed, ariane-lfbb 1000 m/s -30 deg min took
+    1509 iterations against 246 and failed the replay's trim check in its landing flip (Cm 0.18 left
+    between the nodes at 70 m/s, 2.3 km); ``trim="moment"`` selects it."""
+    return ("moment" if vehicle.flaps and vehicle.engine is None and vehicle.limits.enabled and model != "pitch"
+            else "none")
+
+
+def gimballed(vehicle, trim: str) -> bool:
+    """Whether the trimmed problem has the engine gimbal as a control (a powered vehicle whose engine
+    gives gimbal_max_deg > 0 and gimbal_station)."""
+    e = vehicle.engine
+    return bool(trim == "moment" and e is not None and e.gimbal_max_deg and e.gimbal_station is not None)
+
+
+def state_control_names(vehicle, model: str, trim: str = "none") -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """Names of the model's states and controls for this vehicle (without building any graph): the
+    dynamics' states, their actuators (driven by the ``<name>_rate`` controls), the constant state theta_f
+    (the touchdown downrange angle, for the glide-slope cone), and the gimbal angle (a control) when the
+    trimmed problem of a powered vehicle has one."""
     flaps = tuple(f"delta_{f.name}" for f in (vehicle.flaps or ()))
     if model == "local-horizontal":
         phys, act = ("u", "w", "h", "theta", "m"), ("mdot", "Theta") + flaps
@@ -217,7 +279,8 @@ def state_control_names(vehicle, model: str) -> tuple[tuple[str, ...], tuple[str
     else:
         raise ValueError(f"model = {model!r}: allowed 'local-horizontal' (powered), 'point-mass', 'pitch' (glider)")
     # every actuator is a state driven by its rate (envelope/downrange/problems.py)
-    return phys + act, tuple(f"{a}_rate" for a in act)
+    extra = ("gimbal",) if gimballed(vehicle, trim) else ()
+    return phys + act + ("theta_f",), tuple(f"{a}_rate" for a in act) + extra
 
 
 def solver_settings(vehicle, **overrides) -> dict:

@@ -10,7 +10,10 @@
    coefficients) and the right-hand side are one CasADi Function integrated by CVODES; measured on a
    booster and a glider optimum (1000 m/s, -30 deg, max; 110 and 76 elements), 45x and 31x faster
    than the numpy control law under ``envelope.simulate.propagate`` it replaced, the final downrange
-   within 7 cm and 3 mm of the old replay's (docs/optimal-control.md, "Speed").
+   within 7 cm and 3 mm of the old replay's (docs/optimal-control.md, "Speed").  The same replay,
+   sampled on an output grid of SAMPLES_PER_ELEMENT + 1 times per element with the dynamics' outputs
+   there (load factor, dynamic pressure, heat rate, Mach, alpha), is the dense replay the vehicle
+   limits are checked on (``dense_replay``, ``limits_check``).
    Passed when the final downrange agrees within ``feasibility_downrange_rtol`` (1 %) of the optimal
    downrange or within ``downrange_abs_tol_m`` (500 m = 0.0045 deg, below the last digit of the
    thesis tables), whichever is larger -- a zero-downrange vertical fall cannot be judged by a 0/0
@@ -49,6 +52,7 @@ import numpy as np
 
 from envelope.collocation import Guess, OCPResult
 from envelope.collocation.replay import ElementReplay, driving_coefficients
+from envelope.downrange import path_limits
 from envelope.simulate import ATOL_DEFAULT
 
 SAMPLES_PER_ELEMENT = 20
@@ -94,11 +98,14 @@ def _build_replay(problem, degree: int, hold_alpha: bool, rtol: float) -> Elemen
                          problem.dynamics.p0, law=law, atol=atol, rtol=rtol)
 
 
-def repropagate(problem, res: OCPResult, rtol: float = 1e-8, attitude: str = "Theta", method: str = "cvodes"):
+def repropagate(problem, res: OCPResult, rtol: float = 1e-8, attitude: str = "Theta", method: str = "cvodes",
+                dense: list | None = None):
     """Replay the optimal controls through the problem's own dynamics (module docstring, item 1;
     ``envelope.collocation.replay``; ``method``: "cvodes" or a ``solve_ivp`` method).
 
-    Returns (t, X): the element-boundary times and the propagated states there (n_x, n_el + 1)."""
+    Returns (t, X): the element-boundary times and the propagated states there (n_x, n_el + 1).  With a
+    list ``dense``, each element's replay is appended to it sampled at SAMPLES_PER_ELEMENT + 1 equally
+    spaced times: (times, states (n_phys, k), the dynamics' inputs (n_u, k)); ``dense_replay``."""
     mesh, tf = np.asarray(res.mesh, dtype=float), float(res.t_final)
     n, ih = problem.n_phys, problem.phys_state_names.index("h")
     hold_alpha = problem.model == "local-horizontal" and attitude == "alpha"
@@ -115,15 +122,50 @@ def repropagate(problem, res: OCPResult, rtol: float = 1e-8, attitude: str = "Th
             raise ReplayDiverged(f"the replay left the trajectory: altitude {x[ih]:.0f} m at t = {t[i]:.1f} s")
         return x
 
-    X = replay.run(res.x[:n, 0], A, durations, method=method, before_element=entering)
+    if dense is None:
+        return t, replay.run(res.x[:n, 0], A, durations, method=method, before_element=entering)
+    taus = np.linspace(0.0, 1.0, SAMPLES_PER_ELEMENT + 1)
+    pieces: list = []
+    X = replay.run(res.x[:n, 0], A, durations, method=method, before_element=entering, taus=taus, dense=pieces)
+    dense.extend((t[i] + taus * durations[i], xs, us) for i, (xs, us) in enumerate(pieces))
     return t, X
 
 
-def feasibility(problem, res: OCPResult) -> dict:
+def dense_replay(problem, res: OCPResult, pieces: list) -> path_limits.Replay:
+    """The ``path_limits.Replay`` of the element replays ``pieces`` (``repropagate(dense=...)``): states and
+    the dynamics' outputs as replayed (each element's first sample, the previous one's last, dropped),
+    the actuators as flown (their state polynomials, saturated) and their rates."""
+    t = np.concatenate([ts[(1 if i else 0):] for i, (ts, _, _) in enumerate(pieces)])
+    x = np.hstack([xs[:, (1 if i else 0):] for i, (_, xs, _) in enumerate(pieces)])
+    u = np.hstack([us[:, (1 if i else 0):] for i, (_, _, us) in enumerate(pieces)])
+    dyn = problem.dynamics
+    Y = np.asarray(dyn.outputs.map(t.size)(x, u, dyn.p0), dtype=float).reshape(len(dyn.output_names), t.size)
+    if not np.all(np.isfinite(Y)):
+        raise RuntimeError("replay: non-finite derived outputs along the trajectory")
+    y = dict(zip(dyn.output_names, Y))
+    tt = np.clip(t, 0.0, res.t_final)
+    idx = [problem.state_names.index(a) for a in problem.actuator_names]
+    rates = res.state_derivatives_at(tt)[idx] if idx else np.zeros((0, t.size))
+    return path_limits.Replay(t=t, x=x, act=problem.dynamics_controls(res, tt), rates=rates, y=y)
+
+
+def limits_check(problem, replay: path_limits.Replay | None) -> dict:
+    """Every limit that is on, the actuator rates and the trim, on the dense replay (``path_limits``):
+    ``passed`` when each keeps its tolerance; ``failed`` names those that do not, ``active`` those
+    within their tolerance of the bound."""
+    if replay is None:
+        return {"passed": False, "error": "no replay", "failed": ["replay"], "active": [], "limits": {}}
+    margins = path_limits.replay_margins(problem, replay)
+    failed = [k for k, m in margins.items() if not m["passed"]]
+    return {"passed": not failed, "failed": failed, "active": [k for k, m in margins.items() if m["active"]],
+            "limits": margins, "samples": int(replay.t.size), "notes": path_limits.notes(problem)}
+
+
+def feasibility(problem, res: OCPResult, dense: list | None = None) -> dict:
     s = problem.settings
     R = problem.planet.radius
     try:
-        t, X = repropagate(problem, res)
+        t, X = repropagate(problem, res, dense=dense)
     except (ReplayDiverged, RuntimeError, ValueError) as err:
         return {"passed": False, "downrange_rel_error": None, "error": str(err)}
     ith = problem.state_names.index("theta")
@@ -184,7 +226,7 @@ def path_checks(problem, res: OCPResult, h_max: float) -> dict:
     for i, n in enumerate(problem.control_names):
         lo, hi = bounds[n]
         v = float(max(0.0, (lo - U[i]).max(), (U[i] - hi).max()))
-        if n.endswith("_rate"):
+        if n.endswith("_rate") or n == "gimbal":  # the gimbal enters the trim only: judged by the replay's trim check
             overshoot[f"control_{n}"] = v
         else:
             viol[f"control_{n}"] = v
@@ -251,10 +293,15 @@ def verify_result(problem, res: OCPResult, objective: str, h_max: float, *, with
                   transcription=None, keep=None) -> dict:
     """All checks (module docstring); ``passed`` is their conjunction.  ``transcription``: the one that
     produced ``res`` (a refined mesh), used for the Bellman re-solve (default the problem's own)."""
-    out = {"feasibility": feasibility(problem, res), "path": path_checks(problem, res, h_max)}
+    pieces: list = []
+    out = {"feasibility": feasibility(problem, res, pieces), "path": path_checks(problem, res, h_max)}
+    replay = dense_replay(problem, res, pieces) if pieces and len(pieces) == res.mesh.size - 1 else None
+    out["limits"] = limits_check(problem, replay)
+    if replay is not None:
+        out["flown"] = path_limits.flown(problem, replay)
     if with_bellman:
         out["bellman"] = bellman(problem, res, objective, h_max, transcription, keep)
-    out["passed"] = bool(all(v["passed"] for v in out.values() if isinstance(v, dict)))
+    out["passed"] = bool(all(v["passed"] for v in out.values() if isinstance(v, dict) and "passed" in v))
     return out
 
 

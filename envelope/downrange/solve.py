@@ -5,8 +5,10 @@ pre-check may prove infeasibility without IPOPT (``precheck``); otherwise an ``A
 configured mesh (and, when it gives no verified answer, one per fallback mesh) fetches the cached NLP
 (``problems.cache``), sets the entry state and objective sign as NLP parameters, solves from the
 guesses (``guess``), refines the mesh, verifies the answer (``solution_checks``: replay, Bellman,
-path) and repairs it once when Bellman finds a better tail.  The best verified attempt wins; every
-attempt's work is counted.
+path, limits) and repairs it once when Bellman finds a better tail.  The starts are a portfolio
+(``portfolio``): the best verified attempt wins; every attempt's work is counted.  An entry state no
+start solves, from which at least ``CONFIRMING_STARTS`` different starts end in IPOPT's local
+infeasibility, is "infeasible", naming the limit that binds.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from envelope.collocation import collocation_error
-from envelope.downrange import problems
+from envelope.downrange import path_limits, problems
 from envelope.downrange.guess import neighbour_guess, neighbour_is_near, simulated_guess, spliced_guess
 from envelope.downrange.precheck import precheck
 from envelope.downrange.problems import aero_for
@@ -31,7 +33,10 @@ from envelope.solution import Solution
 #: IPOPT statuses reported as "infeasible" (local infeasibility, not a proof).
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
 #: The checks of a verification, in the order a failure names them.
-CHECKS = ("feasibility", "bellman", "path")
+CHECKS = ("feasibility", "bellman", "path", "limits")
+#: The starts that may confirm IPOPT's local infeasibility (``Attempt._first_solve``): at least two
+#: different guesses must both end in it for the entry state to be reported infeasible.
+CONFIRMING_STARTS = 2
 
 
 def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, objective: str = "max", *,
@@ -68,35 +73,14 @@ def solve_downrange(vehicle, v0: float, gamma0_deg: float, h0: float = 80e3, obj
     from envelope.planet import Planet
 
     planet = Planet(radius=float(s.planet_radius), mu=float(s.planet_mu))
-    ok, reason, numbers = precheck(v, aero_model, get_atmosphere(s.atmosphere), planet, entry.v0, entry.h0)
+    ok, reason, numbers = precheck(v, aero_model, get_atmosphere(s.atmosphere), planet, entry.v0, entry.h0,
+                                   entry.gamma0_deg)
     if not ok:
-        return Solution(status="infeasible", reason=f"pre-check: {reason}", verification={"precheck": numbers},
-                        **base)
-    first = Attempt(v, s, aero_model, entry, guess, base, numbers).run(verify)
-    if first.converged or not verify or not s.mesh_fallbacks:
-        return first
-    # multi-start over discretisations: the same problem on the fallback meshes (settings
-    # "mesh_fallbacks"); the best verified answer wins, every attempt is recorded
-    tried = [first]
-    for ends, clustering in s.mesh_fallbacks:
-        s_alt = s.model_copy(update=dict(mesh_cluster_ends=ends, mesh_clustering=float(clustering), mesh_fallbacks=[]))
-        tried.append(Attempt(v, s_alt, aero_model, entry, guess, base, numbers).run(verify))  # base: the requested
-    return _best(tried, objective, base["settings"])                                           # settings (store key)
+        return Solution(status="infeasible", reason=f"pre-check: {reason}",
+                        verification={"precheck": numbers, "binding": numbers.get("binding", "pre-check")}, **base)
+    from envelope.downrange.portfolio import solve_portfolio  # the starts (issue 14); it imports Attempt
 
-
-def _best(tried: list, objective: str, settings: dict) -> Solution:
-    """The attempt with the best verified downrange (else the first), carrying the work of all."""
-    conv = [t for t in tried if t.converged]
-    sign = 1.0 if objective == "max" else -1.0
-    best = max(conv, key=lambda t: sign * t.downrange_deg) if conv else tried[0]
-    summary = [{"mesh_cluster_ends": t.verification.get("mesh_cluster_ends"), "status": t.status,
-                "reason": t.reason, "downrange_deg": t.downrange_deg, "iterations": int(t.iterations),
-                "solve_seconds": float(t.solve_seconds)} for t in tried]
-    best.verification["mesh_attempts"] = summary
-    best.iterations = int(sum(t.iterations for t in tried))
-    best.solve_seconds = float(sum(t.solve_seconds for t in tried))
-    best.settings = settings
-    return best
+    return solve_portfolio(v, s, aero_model, entry, guess, base, numbers, verify)
 
 
 @dataclass(frozen=True)
@@ -132,6 +116,59 @@ def _failed_checks(ver: dict) -> list[str]:
     return [k for k in CHECKS if k in ver and not ver[k]["passed"]]
 
 
+#: the checks made on the open-loop replay: their failure is the collocation error of under-resolved elements
+REPLAY_CHECKS = ("feasibility", "limits")
+
+
+def refines_after_failure(ver: dict, refine: str) -> bool:
+    """Whether a failed verification refines the mesh further: always with ``refine="on-failure"``; with
+    "always" (rounds done before verifying) when the replay failed.  Measured (ariane-lfbb 1000 m/s -30 deg
+    max, limits on, docs/results/limits.md): the replay left the optimum in the one element whose
+    collocation residual the two rounds had left at 0.11-0.14 (55-70x ``refine_tol``), by 19 m/s there
+    and 450 kg of propellant, and so broke the load factor, glide slope and reserve; the optimum's own
+    polynomials kept every limit between the nodes."""
+    return refine == "on-failure" or (refine == "always" and any(k in _failed_checks(ver) for k in REPLAY_CHECKS))
+
+
+def _failure_text(ver: dict) -> str:
+    """The failed checks, the limit check naming the limits it failed (e.g. "limits (load_factor)")."""
+    return ", ".join(f"limits ({', '.join(ver['limits'].get('failed', []))})" if k == "limits" else k
+                     for k in _failed_checks(ver))
+
+
+#: constraint families ranked at IPOPT's last point when a start ends infeasible (``_binding``)
+WORST_ROWS = 40
+
+
+def _binding(worst: list[dict]) -> str:
+    """What binds in an infeasible problem: the limits whose rows are at or beyond their bounds at IPOPT's
+    last point (the point of least infeasibility), largest violation first, joined by "+" (e.g.
+    "load_factor+dynamic_pressure": the landing is out of reach with those limits held; the violated rows
+    themselves are usually the landing condition).  Without a limit row there: "other (<largest row>)"."""
+    limits = set(path_limits.PATH_ROWS) | {"trim"} | set(path_limits.BOUNDARY_ROWS)
+    names = list(dict.fromkeys(w["constraint"] for w in worst if w["constraint"] in limits))
+    if names:
+        return "+".join(names)
+    return f"other ({worst[0]['constraint']})" if worst else "other"
+
+
+def _tried(attempts: list[dict]) -> str:
+    return ", ".join(f"{a['guess']}: {a['status']} after {a['iterations']} iterations" for a in attempts)
+
+
+def _named(worst: list[dict]) -> str:
+    return "; largest violation " + ", ".join(f"{w['constraint']} ({w['violation']:.3g})" for w in worst[:2]) \
+        if worst else ""
+
+
+def infeasible_reason(binds: str, attempts: list[dict], worst: list[dict]) -> str:
+    """The reason of an entry state IPOPT finds locally infeasible from the starts in ``attempts``
+    ({"guess", "status", "iterations"}), naming what binds and the largest violations ``worst``."""
+    n = sum(a["status"] in INFEASIBLE_STATUSES for a in attempts)
+    return (f"{binds}: IPOPT reports local infeasibility from {n} different starts (not a proof; "
+            f"{_tried(attempts)}){_named(worst)}")
+
+
 class Attempt:
     """One solve of the downrange problem on the mesh of ``settings`` (``solve_downrange``): the first
     solve from the guesses, mesh refinement, verification with Bellman repairs.  The IPOPT work of
@@ -165,8 +202,8 @@ class Attempt:
             return self._solution("failed", "IPOPT converged; not verified (verify=False)", self._numbers_of(res), res)
         tv = time.perf_counter()
         res, ver = self._verify_and_repair(res, tr)
-        if not ver["passed"] and s.refine == "on-failure":
-            res_r, tr_r = self._refine(res)
+        if not ver["passed"] and refines_after_failure(ver, s.refine):
+            res_r, tr_r = self._refine(res, tr)
             if tr_r is not tr:  # a refined mesh was solved: verify that one instead
                 first_failed = _failed_checks(ver)
                 res, tr = res_r, tr_r
@@ -181,8 +218,7 @@ class Attempt:
         ver["total_seconds"] = time.perf_counter() - t_start
         if ver["passed"]:
             return self._solution("converged", f"IPOPT {res.status}; verified", ver, res)
-        return self._solution("failed", f"IPOPT {res.status} but verification failed: {', '.join(_failed_checks(ver))}",
-                              ver, res)
+        return self._solution("failed", f"IPOPT {res.status} but verification failed: {_failure_text(ver)}", ver, res)
 
     def _first_solve(self):
         """(result, attempts): the neighbour guess (when given) and the simulated descent, the near one
@@ -192,12 +228,17 @@ class Attempt:
         order = [("neighbour", lambda: ng), ("simulated descent", lambda: simulated_guess(prob, self.x0))]
         if ng is not None and not neighbour_is_near(prob, self.guess, self.x0, e.objective):
             order.reverse()  # a far neighbour is a worse start than the simulated descent (measured)
+        # a second, different start confirms (or refutes) IPOPT's local infeasibility
+        order.append(("alternative descent", lambda: simulated_guess(prob, self.x0, variant="alternative")))
         res, attempts = None, []
         for label, make in order:
+            if label == "alternative descent" and not (attempts and all(a["status"] in INFEASIBLE_STATUSES
+                                                                          for a in attempts)):
+                break  # only to confirm an infeasibility; every start tried converged or failed otherwise
             g = make()
             if g is None:
                 continue
-            r = self._solve(self.params, g)
+            r = self._solve(self.params, g, expect_infeasible=label == "alternative descent")
             attempts.append({"guess": label, "status": r.status, "iterations": int(r.iterations),
                              "solve_seconds": float(r.solve_seconds)})
             if res is None or r.success or (not res.success and r.status in INFEASIBLE_STATUSES):
@@ -206,15 +247,15 @@ class Attempt:
                 break
         return res, attempts
 
-    def _solve(self, params, guess, transcription=None):
-        r = self.problem.solve(params, guess, transcription)
+    def _solve(self, params, guess, transcription=None, expect_infeasible=False):
+        r = self.problem.solve(params, guess, transcription, expect_infeasible=expect_infeasible)
         self.iterations += int(r.iterations)
         self.solve_seconds += float(r.solve_seconds)
         return r
 
-    def _refine(self, res):
-        """``DownrangeProblem.refine`` of res, its rounds recorded and counted."""
-        r2, tr2, hist = self.problem.refine(self.params, res)
+    def _refine(self, res, transcription=None):
+        """``DownrangeProblem.refine`` of res (solved on ``transcription``), its rounds recorded and counted."""
+        r2, tr2, hist = self.problem.refine(self.params, res, transcription)
         self.refinement.extend(hist)
         for h in hist:
             self.iterations += int(h.get("iterations", 0))
@@ -255,21 +296,43 @@ class Attempt:
         return dict(self.numbers, refinement=self.refinement, mesh=[float(x) for x in res.mesh])
 
     def _not_converged(self, res, attempts) -> Solution:
-        tried = ", ".join(f"{a['guess']}: {a['status']} after {a['iterations']} iterations" for a in attempts)
-        if res.status in INFEASIBLE_STATUSES:
-            return self._solution("infeasible", f"IPOPT reports local infeasibility (not a proof; {tried})",
+        worst = self._worst_constraints(res)
+        self.numbers["largest_violations"] = worst[:8]
+        infeasible = [a for a in attempts if a["status"] in INFEASIBLE_STATUSES]
+        if infeasible:  # what binds, for this start's record and for a portfolio confirming it
+            self.numbers["binding"] = _binding(worst)
+        if len(infeasible) >= CONFIRMING_STARTS:
+            return self._solution("infeasible", infeasible_reason(self.numbers["binding"], attempts, worst),
                                   self.numbers, res, trajectory=False)
-        return self._solution("failed", f"IPOPT did not converge ({tried})", self.numbers, res, trajectory=False)
+        return self._solution("failed", f"IPOPT did not converge ({_tried(attempts)}){_named(worst)}", self.numbers,
+                              res, trajectory=False)
+
+    def _worst_constraints(self, res) -> list[dict]:
+        """The constraints of largest scaled violation at IPOPT's last point (the limit rows named by
+        their limit): what binds when a start ends infeasible."""
+        tr = self.problem.transcription
+        if res.z.size != tr.layout.n_z:
+            return []
+        g = np.asarray(tr.nlp.constraints(res.z, res.parameters)).reshape(-1)
+        out = []
+        for block, name, where, viol in tr.layout.worst_rows(g, WORST_ROWS):
+            out.append({"constraint": self.problem.row_name(name), "block": block, "where": int(where),
+                        "violation": float(viol)})
+        return out
 
     def _solution(self, status, reason, verification, res, trajectory=True) -> Solution:
         """The Solution of result ``res`` (with its trajectory fields unless ``trajectory`` is False)."""
         fields = {}
+        flown = verification.get("flown") if isinstance(verification, dict) else None
+        if flown:
+            fields.update(flown)
+            fields["active_limits"] = list((verification.get("limits") or {}).get("active", []))
         if trajectory:
             prob, ith = self.problem, self.problem.state_names.index("theta")
             mass = float(self.vehicle.mass.mass)
             m0 = float(self.x0[prob.state_names.index("m")]) if "m" in prob.state_names else mass
             mf = float(res.final("m")) if "m" in prob.state_names else mass
-            fields = dict(downrange_deg=math.degrees(res.x[ith, -1] - res.x[ith, 0]), tf=float(res.t_final),
+            fields.update(downrange_deg=math.degrees(res.x[ith, -1] - res.x[ith, 0]), tf=float(res.t_final),
                           final_mass=mf, propellant_used=m0 - mf, arrays=_arrays(res))
         return Solution(status=status, reason=reason, verification=verification, iterations=self.iterations,
                         solve_seconds=self.solve_seconds, build_seconds=self.build_seconds,
