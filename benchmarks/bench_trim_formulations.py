@@ -31,6 +31,7 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
 import aerokit
+from aerokit.table import CoefficientTable
 from aerokit.vehicle import vehicle_from_dict
 from envelope.aero import AeroModel
 from envelope.atmosphere import get_atmosphere
@@ -44,21 +45,6 @@ from envelope.downrange.solution_checks import verify_result
 MARGIN_DEG = 0.5
 
 
-@dataclasses.dataclass
-class _Table:
-    """The fields of a clean coefficient table that ``AeroModel.from_table`` reads."""
-
-    mach: np.ndarray
-    alpha_deg: np.ndarray
-    delta_deg: np.ndarray
-    CL: np.ndarray
-    CD: np.ndarray
-    Cm: np.ndarray
-    flap_groups: tuple = ()
-    increments: dict = dataclasses.field(default_factory=dict)
-    hash: str = ""
-
-
 def trimmed_models(vehicle, table):
     """(trimmed surface, margin surface (in its CL slot), the TrimTable)."""
     tt = aerokit.trim(vehicle, table=table)
@@ -67,8 +53,8 @@ def trimmed_models(vehicle, table):
                       -100.0 * np.abs(tt.Cm_residual))
     zero = np.zeros_like(tt.CL_trim)[..., None]
     grid = dict(mach=tt.mach, alpha_deg=tt.alpha_deg, delta_deg=np.zeros(1))
-    surface = AeroModel.from_table(_Table(**grid, CL=tt.CL_trim[..., None], CD=tt.CD_trim[..., None], Cm=zero))
-    band = AeroModel.from_table(_Table(**grid, CL=margin[..., None], CD=zero, Cm=zero))
+    surface = AeroModel.from_table(CoefficientTable(**grid, CL=tt.CL_trim[..., None], CD=tt.CD_trim[..., None], Cm=zero))
+    band = AeroModel.from_table(CoefficientTable(**grid, CL=margin[..., None], CD=zero, Cm=zero))
     return surface, band, tt
 
 
