@@ -75,12 +75,16 @@ def _envelope(out: Path, lines: list[str]) -> None:
 
     lines.append("## Flight envelope (small demo grids)\n")
     lines.append("Each vehicle's grid is at entry states it can fly within its built-in limits (docs/limits.md); "
-                 "every converged point re-propagated and re-solved from a third of the flight (Bellman). "
+                 "every converged point re-propagated and re-solved from a third of the flight (Bellman), each "
+                 "the best verified answer of the default portfolio of starts. The demo leaves out the neighbour "
+                 "improvement pass (`envelope run` and `generate` run it): on these two-speed grids it re-solved "
+                 "8 cases and improved none, for about 13 of the 31 minutes of a demo run beside a CI run (2026-12-17). "
                  "The store makes a second `make demo` reuse every finished solve.\n")
     for name, grid in DEMO_GRIDS.items():
         log.info("envelope %s:", name)
         env = generate(name, v0=list(grid.v0), gamma0_deg=list(grid.gamma0_deg), h0=grid.h0,
-                       store=out / "envelope" / f"{name}.sqlite", workers=None, out_dir=out / "envelope" / name)
+                       store=out / "envelope" / f"{name}.sqlite", workers=None, out_dir=out / "envelope" / name,
+                       improve=False)
         lines.append(f"### {name}\n")
         lines.append(f"Entry speeds {list(grid.v0)} m/s, flight-path angles {list(grid.gamma0_deg)} deg, "
                      f"h0 = {grid.h0 / 1e3:g} km.\n")
