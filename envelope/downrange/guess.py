@@ -210,11 +210,15 @@ NEAR_ALTITUDE_M = 5e3
 NEAR_ENERGY_RATIO = 2.0
 
 
-def specific_energy(problem, V: float, h: float) -> float:
+def energy_above_landing(planet, V: float, h: float) -> float:
     """Mechanical energy per unit mass above the landing site [J/kg]: V^2 / 2 + mu / R - mu / (R + h)
-    (``Planet.specific_energy`` less its value at rest on the ground; the problem's planet)."""
-    planet = problem.planet
+    (``Planet.specific_energy`` less its value at rest on the ground)."""
     return planet.specific_energy(V, h) - planet.specific_energy(0.0, 0.0)
+
+
+def specific_energy(problem, V: float, h: float) -> float:
+    """``energy_above_landing`` on the problem's planet [J/kg]."""
+    return energy_above_landing(problem.planet, V, h)
 
 
 def neighbour_is_near(problem, arrays: dict, x0: np.ndarray, objective: str = "min") -> bool:

@@ -33,7 +33,7 @@ winning start; ``iterations`` and ``solve_seconds`` are the sum over all starts.
 from __future__ import annotations
 
 
-from envelope.downrange.guess import NEAR_ENERGY_RATIO, neighbour_guess, simulated_guess
+from envelope.downrange.guess import NEAR_ENERGY_RATIO, energy_above_landing, neighbour_guess, simulated_guess
 from envelope.downrange.guess_families import family_guess
 from envelope.downrange.solve import CONFIRMING_STARTS, INFEASIBLE_STATUSES, Attempt, Entry, infeasible_reason
 from envelope.planet import Planet
@@ -83,15 +83,12 @@ class StartAttempt(Attempt):
 def continuation_speed(planet, entry: Entry) -> float | None:
     """The entry speed [m/s] the continuation to ``entry`` starts from, or None: the highest of
     ``CONTINUATION_SPEEDS`` at most v0 / ``CONTINUATION_RATIO`` whose specific energy above the landing
-    site (``envelope.planet.Planet.specific_energy`` less its value at rest on the ground, as
-    ``guess.specific_energy``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by which a
+    site (``guess.energy_above_landing``) is within ``guess.NEAR_ENERGY_RATIO`` of the entry's (the rule by which a
     neighbour is near for a maximum: at 80 km 100 m/s reaches up to ~1250 m/s; from 100 m/s to 5000 m/s,
     10x in energy, is not a continuation)."""
-    def energy(v: float) -> float:
-        return planet.specific_energy(v, entry.h0) - planet.specific_energy(0.0, 0.0)
-
+    e0 = energy_above_landing(planet, entry.v0, entry.h0)
     lows = [v for v in CONTINUATION_SPEEDS if v * CONTINUATION_RATIO <= entry.v0
-            and 0.0 < energy(entry.v0) <= NEAR_ENERGY_RATIO * energy(v)]
+            and 0.0 < e0 <= NEAR_ENERGY_RATIO * energy_above_landing(planet, v, entry.h0)]
     return max(lows) if lows else None
 
 
