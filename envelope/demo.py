@@ -91,6 +91,7 @@ def _envelope(out: Path, lines: list[str]) -> None:
         lines.append(env.summary_markdown())
         lines.append(f"\nFigures and report: `envelope/{name}/`\n")
 
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m envelope.demo")
     p.add_argument("--out", default="out")
